@@ -1,0 +1,1 @@
+"""Sugarcoat subpackage."""
