@@ -1,0 +1,106 @@
+"""Shared rendering and exit-code helpers of the ``sugar`` verbs.
+
+Exit codes of every command: :data:`EXIT_OK` (0) success, :data:`EXIT_INVALID` (1) the
+system file is invalid or the command failed, :data:`EXIT_USAGE` (2) usage error or an
+unreadable file. Nothing here prints a traceback.
+"""
+
+from __future__ import annotations
+
+import enum
+import sys
+from collections.abc import Iterable
+from typing import Any, NoReturn
+
+import typer
+from rich.console import Console
+
+__all__ = [
+    "EXIT_OK",
+    "EXIT_INVALID",
+    "EXIT_USAGE",
+    "OutputFormat",
+    "console",
+    "err_console",
+    "print_error",
+    "fail",
+    "exit_with",
+    "write_output",
+    "print_diagnostics",
+]
+
+EXIT_OK = 0
+EXIT_INVALID = 1
+EXIT_USAGE = 2
+
+
+class OutputFormat(enum.StrEnum):
+    """``--format`` of the reporting verbs."""
+
+    text = "text"
+    json = "json"
+
+
+def console() -> Console:
+    """A console on the current stdout (looked up each call, so CliRunner captures it)."""
+    return Console(file=sys.stdout, soft_wrap=True, highlight=False)
+
+
+def err_console() -> Console:
+    """A console on the current stderr."""
+    return Console(file=sys.stderr, soft_wrap=True, highlight=False)
+
+
+def print_error(message: str, hint: str | None = None) -> None:
+    """``error: MESSAGE`` (and ``  hint: ...``) on stderr, without markup."""
+    text = f"error: {message}" + (f"\n  hint: {hint}" if hint else "")
+    print(text, file=sys.stderr)
+
+
+def exit_with(code: int) -> NoReturn:
+    """End the command with ``code``."""
+    raise typer.Exit(code)
+
+
+def fail(message: str, hint: str | None = None, code: int = EXIT_INVALID) -> NoReturn:
+    """Print an error and end the command (default exit code 1)."""
+    print_error(message, hint)
+    exit_with(code)
+
+
+def write_output(data: str | bytes, path: str | None) -> None:
+    """Write to ``path`` or, when ``None`` or ``-``, to stdout (bytes as binary).
+
+    An unwritable path is a usage error (exit 2).
+    """
+    if path is None or path == "-":
+        if isinstance(data, bytes):
+            sys.stdout.flush()
+            buffer = getattr(sys.stdout, "buffer", None)
+            if buffer is not None:
+                buffer.write(data)
+                buffer.flush()
+            else:  # pragma: no cover - text-only streams
+                sys.stdout.write(data.decode("utf-8", "replace"))
+        else:
+            sys.stdout.write(data)
+        return
+    try:
+        mode = "wb" if isinstance(data, bytes) else "w"
+        with open(path, mode, **({} if isinstance(data, bytes) else {"encoding": "utf-8"})) as fh:
+            fh.write(data)
+    except OSError as exc:
+        fail(f"cannot write {path}: {exc.strerror or exc}", code=EXIT_USAGE)
+
+
+def print_diagnostics(diagnostics: Iterable[Any], fmt: OutputFormat, stream: Any = None
+                      ) -> None:
+    """Print diagnostics as text lines or as a JSON list."""
+    from sugarcoat.system.diagnostics import render_json, render_text
+
+    diags = list(diagnostics)
+    out = stream or sys.stdout
+    if fmt is OutputFormat.json:
+        out.write(render_json(diags) + "\n")
+    elif diags:
+        out.write(render_text(diags) + "\n")

@@ -1,0 +1,232 @@
+"""``sugar run FILE``: validate, plan, bring the system up, supervise, shut down cleanly.
+
+Options: ``--mode threads|processes`` (default: the file's ``launch.mode``), ``--only NAMES``
+(a comma-separated subset; their ``depends_on`` come too), ``--dry-run`` (print the resolved
+plan: activation waves, processes, events and their owners; starts nothing), ``--trace FILE``
+(JSON lines of event firings), ``--duration S`` (stop after S seconds), ``--live/--no-live``
+(the rich status table; default on a terminal).
+
+Exit codes: 0 clean shutdown (Ctrl-C, SIGTERM or ``--duration``), 1 the file is invalid or
+bring-up failed (the message names the component and the state it was stuck in), 2 usage
+error or unreadable file. A second Ctrl-C escalates; it never hangs.
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import sys
+import time
+from typing import Annotated, Any
+
+import typer
+from sugarcoat.cli._output import (
+    EXIT_INVALID,
+    EXIT_OK,
+    EXIT_USAGE,
+    OutputFormat,
+    exit_with,
+    fail,
+    print_diagnostics,
+    print_error,
+)
+
+__all__ = ["run", "register"]
+
+
+class Mode(enum.StrEnum):
+    """``--mode``."""
+
+    threads = "threads"
+    processes = "processes"
+
+
+def _load(file: str) -> Any:
+    from sugarcoat.system.diagnostics import has_errors
+    from sugarcoat.system.load import UnreadableFileError
+    from sugarcoat.system.validate import validate_file
+
+    try:
+        result = validate_file(file)
+    except UnreadableFileError as exc:
+        fail(exc.message, code=EXIT_USAGE)
+    if has_errors(result.diagnostics):
+        print_diagnostics(result.diagnostics, OutputFormat.text, stream=sys.stderr)
+        fail(f"{file}: invalid system file, nothing started")
+    if result.diagnostics:
+        print_diagnostics(result.diagnostics, OutputFormat.text, stream=sys.stderr)
+    return result.model
+
+
+def _print_plan(plan: Any, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(plan.to_dict(), indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    out = Console(file=sys.stdout, soft_wrap=True, highlight=False)
+    out.print(f"system [bold]{plan.system}[/bold]: mode {plan.mode}, namespace "
+              f"{plan.namespace or '/'}, activation timeout {plan.activation_timeout:g} s")
+    comps = Table(title="components, in activation order", title_justify="left")
+    for col in ("wave", "component", "type", "depends on", "runs in", "hosts events"):
+        comps.add_column(col)
+    by_name = {c.name: c for c in plan.components}
+    for i, wave in enumerate(plan.waves, start=1):
+        for name in wave:
+            c = by_name[name]
+            where = "own process" if plan.mode == "processes" else "launcher process"
+            comps.add_row(str(i), name, c.type, ", ".join(c.depends_on) or "-", where,
+                          ", ".join(c.hosted_events) or "-")
+    out.print(comps)
+    evs = Table(title="events", title_justify="left")
+    for col in ("event", "when", "run by", "actions"):
+        evs.add_column(col)
+    for e in plan.events:
+        evs.add_row(e.name, e.when, e.owner, ", ".join(e.actions))
+    out.print(evs)
+    if plan.skipped_events:
+        out.print(f"not started (they act on components left out): "
+                  f"{', '.join(plan.skipped_events)}")
+
+
+class _Display:
+    """The live status table (rich) or, off a terminal, one line per change."""
+
+    def __init__(self, launcher: Any, live: bool) -> None:
+        self.launcher = launcher
+        self.live_enabled = live
+        self._live: Any = None
+        self._last: dict[str, tuple[Any, ...]] = {}
+        self._seen_firings = 0
+
+    def __enter__(self) -> _Display:
+        if self.live_enabled:
+            from rich.live import Live
+
+            self._live = Live(self._render(), refresh_per_second=4, transient=False)
+            self._live.__enter__()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._live is not None:
+            self._live.update(self._render())
+            self._live.__exit__(None, None, None)
+
+    def _firings(self) -> list[Any]:
+        from sugarcoat.core.trace import TraceRecorder
+
+        return TraceRecorder.shared().records()
+
+    def _render(self) -> Any:
+        from rich.console import Group
+        from rich.table import Table
+
+        table = Table(title="components", title_justify="left")
+        for col in ("component", "state", "health", "restarts", "pid", "phase"):
+            table.add_column(col)
+        for name, info in self.launcher.status().items():
+            table.add_row(name, info.lifecycle_state, info.health, str(info.restarts),
+                          str(info.pid or "-"), info.phase)
+        fired = Table(title="recent event firings", title_justify="left")
+        for col in ("time", "event", "values", "actions"):
+            fired.add_column(col)
+        for rec in self._firings()[-8:]:
+            fired.add_row(time.strftime("%H:%M:%S", time.localtime(rec.time)), rec.event,
+                          _short(rec.values), _outcomes(rec))
+        return Group(table, fired)
+
+    def tick(self) -> None:
+        if self._live is not None:
+            self._live.update(self._render())
+            return
+        for name, info in self.launcher.status().items():
+            row = (info.lifecycle_state, info.health, info.restarts, info.phase)
+            if self._last.get(name) != row:
+                self._last[name] = row
+                print(f"[status] {name}: {info.lifecycle_state}, {info.health}, "
+                      f"restarts {info.restarts}, {info.phase}", flush=True)
+        firings = self._firings()
+        from sugarcoat.core.trace import TraceRecorder
+
+        total = TraceRecorder.shared().total
+        new = total - self._seen_firings
+        for rec in firings[-new:] if new > 0 else []:
+            print(f"[event] {rec.event} fired: {_short(rec.values)} -> {_outcomes(rec)}",
+                  flush=True)
+        self._seen_firings = total
+
+
+def _short(values: Any) -> str:
+    text = json.dumps(values, default=str, sort_keys=True)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _outcomes(rec: Any) -> str:
+    parts = []
+    for o in rec.actions:
+        parts.append(f"{o.action}:{'ok' if o.ok else 'error'}")
+    return ", ".join(parts)
+
+
+def run(
+    file: Annotated[str, typer.Argument(help="the system file (.yaml, .yml, .toml)",
+                                        metavar="FILE", show_default=False)],
+    mode: Annotated[Mode | None, typer.Option(
+        "--mode", help="threads | processes (default: the file's launch.mode)")] = None,
+    only: Annotated[str | None, typer.Option(
+        "--only", help="comma-separated components to start (with their depends_on)",
+        metavar="NAMES")] = None,
+    dry_run: Annotated[bool, typer.Option(
+        "--dry-run", help="print the resolved plan; start nothing")] = False,
+    trace: Annotated[str | None, typer.Option(
+        "--trace", help="write event firings as JSON lines to FILE", metavar="FILE")] = None,
+    duration: Annotated[float | None, typer.Option(
+        "--duration", help="stop after this many seconds", min=0.0)] = None,
+    live: Annotated[bool | None, typer.Option(
+        "--live/--no-live", help="live status table (default: on a terminal)")] = None,
+    fmt: Annotated[OutputFormat, typer.Option(
+        "--format", "-f", help="--dry-run output: text or json")] = OutputFormat.text,
+) -> None:
+    """Bring a system up as managed lifecycle nodes; Ctrl-C ends it cleanly."""
+    from sugarcoat.errors import ActivationTimeoutError, SugarcoatError
+    from sugarcoat.system.build import build_launcher, make_plan
+
+    model = _load(file)
+    names = only.split(",") if only else None
+    try:
+        if dry_run:
+            _print_plan(make_plan(model, mode.value if mode else None, names),
+                        fmt is OutputFormat.json)
+            exit_with(EXIT_OK)
+        if trace:
+            try:
+                open(trace, "a").close()
+            except OSError as exc:
+                fail(f"cannot write trace file {trace}: {exc.strerror or exc}",
+                     code=EXIT_USAGE)
+        built = build_launcher(model, mode=mode.value if mode else None, only=names,
+                               trace_file=trace)
+    except SugarcoatError as exc:
+        fail(exc.message, exc.hint)
+    launcher = built.launcher
+    show_live = sys.stdout.isatty() if live is None else live
+    display = _Display(launcher, show_live)
+    try:
+        with display:
+            result = launcher.bringup(duration=duration, on_tick=display.tick)
+    except ActivationTimeoutError as exc:
+        print_error(f"bring-up failed: {exc.message}", exc.hint)
+        exit_with(EXIT_INVALID)
+    except SugarcoatError as exc:
+        print_error(f"bring-up failed: {exc.message}", exc.hint)
+        exit_with(EXIT_INVALID)
+    if result.gave_up:
+        print(f"gave up: {', '.join(result.gave_up)}", file=sys.stderr)
+    print(f"{model.name}: stopped ({result.reason})", flush=True)
+    exit_with(EXIT_OK if result.exit_code == 0 else EXIT_INVALID)
+
+
+def register(app: typer.Typer) -> None:
+    """Add the verb to the app."""
+    app.command("run")(run)

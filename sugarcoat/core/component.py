@@ -1,0 +1,448 @@
+"""BaseComponent: a managed lifecycle node with declarative I/O, typed config, health status,
+fallbacks and runtime services.
+
+The class is glue; the work is done by collaborators:
+:class:`~sugarcoat.core.io_wiring.IOWiring` (subscriptions, callbacks, publishers),
+:class:`~sugarcoat.core.parameters.ParameterBridge` (config ⇄ ROS parameters),
+:class:`~sugarcoat.core.services.ComponentServices` (execute_method, configure_from_file,
+replace_topic), :mod:`~sugarcoat.core.run_types` (timed/event/server/action_server),
+:class:`~sugarcoat.core.status.StatusPublisher` and
+:class:`~sugarcoat.core.fallbacks.FallbackRunner`; the lifecycle glue and the
+start/stop/restart actions live in :class:`~sugarcoat.core.lifecycle.LifecycleActions`.
+
+Lifecycle:
+
+* configure: load ``config_file`` (``/**`` + section named after the node; keys given
+  explicitly in ``config`` win), declare parameters, create inputs/outputs, services,
+  the status publisher and the fallback runner; ``custom_on_configure()``.
+* activate: start the run type and the hosted events; ``custom_on_activate()``.
+  deactivate: the reverse. The status heartbeat runs from configure to cleanup (inactive
+  and active), so a silent component is a hung one.
+* cleanup: destroy every entity made by configure; status back to HEALTHY.
+* shutdown / error: tear down from wherever the node is.
+
+A hook or transition that raises makes the transition fail (logged); an exception in
+``_execution_step``, an input callback or a server callback is logged and sets a component
+failure (the fallbacks then run) — it never kills the process.
+"""
+
+from __future__ import annotations
+
+import traceback
+import typing
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any, ClassVar
+
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.logging import LoggingSeverity
+
+from sugarcoat.config import BaseComponentConfig, deep_merge, load_config_file, structure
+from sugarcoat.errors import ComponentError, ConfigError
+from sugarcoat.utils import ACTION_ATTR, ActionSpec
+
+from .fallbacks import ComponentFallbacks, FallbackRunner
+from .io_wiring import IOWiring
+from .lifecycle import LifecycleActions
+from .parameters import ParameterBridge
+from .run_types import ComponentRunType, RunTypeRunner, TimedRunner, make_runner
+from .services import ComponentServices
+from .status import Status, StatusPublisher
+
+__all__ = ["BaseComponent"]
+
+_SUCCESS = TransitionCallbackReturn.SUCCESS
+_FAILURE = TransitionCallbackReturn.FAILURE
+_LEVELS = {
+    "debug": LoggingSeverity.DEBUG,
+    "info": LoggingSeverity.INFO,
+    "warn": LoggingSeverity.WARN,
+    "error": LoggingSeverity.ERROR,
+}
+
+
+def _collect_actions(cls: type) -> dict[str, ActionSpec]:
+    """Decorated methods along the MRO. An override keeps its base's registration (the
+    action is known by name); overriding with a non-callable removes it."""
+    found: dict[str, ActionSpec] = {}
+    for klass in reversed(cls.__mro__):
+        for name, value in vars(klass).items():
+            spec = getattr(value, ACTION_ATTR, None)
+            if isinstance(spec, ActionSpec):
+                found[name] = spec
+            elif name in found and not callable(value):
+                del found[name]
+    return found
+
+
+class BaseComponent(LifecycleActions, LifecycleNode):
+    """A Sugarcoat component (see the module docstring).
+
+    Args:
+        component_name: the node name.
+        inputs: topics to subscribe to (``callbacks[topic.name]``).
+        outputs: topics to publish on (``publishers_dict[topic.name]``).
+        config: a config instance of :meth:`config_class`, or a dict for it.
+        config_file: YAML/TOML/JSON file read on configure.
+        fallbacks: what to do on failures.
+        callback_group: for every entity the component creates (default: the node's).
+        main_action_type: action type served by the ``action_server`` run type.
+        main_srv_type: service type served by the ``server`` run type.
+        run_type: ``timed`` (default: ``default_run_type``), ``event``, ``server``,
+            ``action_server``.
+        **kwargs: passed to ``rclpy.lifecycle.LifecycleNode`` (``context``, ``namespace``...).
+    """
+
+    default_run_type: ClassVar[ComponentRunType] = ComponentRunType.TIMED
+    _sugarcoat_actions: ClassVar[dict[str, ActionSpec]] = {}
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls._sugarcoat_actions = _collect_actions(cls)
+
+    def __init__(
+        self,
+        component_name: str,
+        inputs: Sequence[Any] | None = None,
+        outputs: Sequence[Any] | None = None,
+        config: BaseComponentConfig | Mapping[str, Any] | None = None,
+        config_file: str | Path | None = None,
+        fallbacks: ComponentFallbacks | Mapping[str, Any] | None = None,
+        callback_group: Any = None,
+        main_action_type: type | None = None,
+        main_srv_type: type | None = None,
+        run_type: str | ComponentRunType | None = None,
+        **kwargs: Any,
+    ) -> None:
+        cfg_cls = self.config_class()
+        if config is None:
+            self.config = cfg_cls()
+            self._explicit_config: dict[str, Any] = {}
+        elif isinstance(config, Mapping):
+            self.config = structure(cfg_cls, config, path="config")
+            self._explicit_config = dict(config)
+        elif isinstance(config, cfg_cls):
+            self.config = config
+            defaults = cfg_cls().asdict()
+            self._explicit_config = {
+                k: v for k, v in config.asdict().items() if defaults.get(k) != v
+            }
+        else:
+            raise ConfigError(
+                f"config of {type(self).__name__} must be a {cfg_cls.__name__}",
+                path="config", expected=cfg_cls.__name__, got=type(config).__name__,
+            )
+        try:
+            super().__init__(component_name, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - say what is wrong, in our error family
+            ctx = kwargs.get("context")
+            not_init = ctx is not None and not ctx.ok() or "init" in str(exc).lower()
+            raise ComponentError(
+                f"cannot create component {component_name!r}: {type(exc).__name__}: {exc}",
+                path=component_name,
+                hint="call rclpy.init() (or pass context=) before building components"
+                if not_init else "a component name is a ROS node name: [A-Za-z][A-Za-z0-9_]*",
+            ) from exc
+        self._install_safe_change_state()
+        self.config_file = str(config_file) if config_file is not None else None
+        self._fallbacks = ComponentFallbacks()
+        self._fallback_runner: FallbackRunner | None = None
+        self.callback_group = callback_group or self.default_callback_group
+        self.main_action_type = main_action_type
+        self.main_srv_type = main_srv_type
+        self.run_type = ComponentRunType.from_value(run_type or self.default_run_type)
+        self.health_status = Status(lambda: self.lifecycle_state_id)
+        self._wiring = IOWiring(
+            self, inputs or [], outputs or [], self.callback_group,
+            on_input=self._on_input, on_error=self._report_exception,
+        )
+        self._params = ParameterBridge(self, lambda: self.config, self._on_config_changed)
+        self._runtime_services = ComponentServices(self, self.callback_group)
+        self._status_pub: StatusPublisher | None = None
+        try:
+            self.fallbacks = fallbacks  # type: ignore[assignment]
+        except Exception:
+            LifecycleNode.destroy_node(self)  # do not leak the half-built node
+            raise
+        self._runner: RunTypeRunner | None = None
+        self._event_actions: list[tuple[Any, Any]] = []
+        self._event_watcher: Any = None
+        self._apply_log_level()
+
+    # --- class introspection -------------------------------------------------------------
+    @classmethod
+    def config_class(cls) -> type[BaseComponentConfig]:
+        """The annotation of ``__init__``'s ``config`` parameter, else BaseComponentConfig."""
+        try:
+            hint = typing.get_type_hints(cls.__init__).get("config")
+        except Exception:  # noqa: BLE001 - unresolvable annotations: use the base
+            return BaseComponentConfig
+        candidates = typing.get_args(hint) or (hint,)
+        for c in candidates:
+            if isinstance(c, type) and issubclass(c, BaseComponentConfig):
+                return c
+        return BaseComponentConfig
+
+    @classmethod
+    def get_actions(cls) -> dict[str, ActionSpec]:
+        """``{name: ActionSpec}`` of every @component_action / @component_fallback."""
+        return dict(cls._sugarcoat_actions)
+
+    # --- views ---------------------------------------------------------------------------
+    @property
+    def inputs(self) -> list[Any]:
+        """The input topics."""
+        return self._wiring.inputs
+
+    @property
+    def outputs(self) -> list[Any]:
+        """The output topics."""
+        return self._wiring.outputs
+
+    @property
+    def callbacks(self) -> dict[str, Any]:
+        """Input callbacks by topic name (filled on configure)."""
+        return self._wiring.callbacks
+
+    @property
+    def publishers_dict(self) -> dict[str, Any]:
+        """Output publishers by topic name (filled on configure)."""
+        return self._wiring.publishers
+
+    @property
+    def fallbacks(self) -> ComponentFallbacks:
+        """The component's fallbacks (bound to it)."""
+        return self._fallbacks
+
+    @fallbacks.setter
+    def fallbacks(self, value: ComponentFallbacks | Mapping[str, Any] | None) -> None:
+        """Set (and bind) the fallbacks; a dict is read with ComponentFallbacks.from_dict."""
+        if value is None:
+            value = ComponentFallbacks()
+        elif isinstance(value, Mapping):
+            value = ComponentFallbacks.from_dict(dict(value), owner=self.get_name())
+        value.bind(self)
+        self._fallbacks = value
+        if self._fallback_runner is not None:
+            self._fallback_runner.set_fallbacks(value)
+
+    @property
+    def fallback_runner(self) -> FallbackRunner | None:
+        """The fallback runner (configured components only)."""
+        return self._fallback_runner
+
+    # --- user hooks ----------------------------------------------------------------------
+    def custom_on_configure(self) -> None:
+        """Called at the end of configure."""
+
+    def custom_on_activate(self) -> None:
+        """Called at the end of activate."""
+
+    def custom_on_deactivate(self) -> None:
+        """Called at the start of deactivate."""
+
+    def custom_on_cleanup(self) -> None:
+        """Called at the start of cleanup."""
+
+    def custom_on_shutdown(self) -> None:
+        """Called at the start of shutdown."""
+
+    def custom_on_error(self) -> None:
+        """Called when a transition raised (error processing)."""
+
+    def _execution_step(self) -> None:
+        """One step of work (timed: at loop_rate; event: after each input message)."""
+
+    def main_service_callback(self, request: Any, response: Any) -> Any:
+        """Serve ``main_srv_type`` (server run type). Override it."""
+        raise NotImplementedError(f"{type(self).__name__}.main_service_callback")
+
+    def main_action_callback(self, goal_handle: Any) -> Any:
+        """Execute a goal of ``main_action_type`` (action_server run type). Override it."""
+        raise NotImplementedError(f"{type(self).__name__}.main_action_callback")
+
+    # --- events hosted by the component --------------------------------------------------
+    def add_event_actions(self, event: Any, actions: Any) -> None:
+        """Host ``event`` → ``actions`` in this component (watched while active)."""
+        self._event_actions.append((event, actions))
+
+    # --- lifecycle -----------------------------------------------------------------------
+    def _transition(self, name: str, steps: Any) -> TransitionCallbackReturn:
+        try:
+            steps()
+            return _SUCCESS
+        except Exception as exc:  # noqa: BLE001 - a failed transition, never a crash
+            self.get_logger().error(
+                f"{name} failed: {type(exc).__name__}: {exc}\n{traceback.format_exc()}"
+            )
+            return _FAILURE
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        ret = self._transition("configure", self._configure)
+        if ret != _SUCCESS:
+            self._teardown_configured()
+        return ret
+
+    def _configure(self) -> None:
+        self._load_config_file()
+        self._apply_log_level()
+        self._params.declare()
+        self._wiring.create()
+        self._runtime_services.create()
+        if self._status_pub is None:
+            self._status_pub = StatusPublisher(
+                self, self.health_status, self.config.heartbeat_rate, self.callback_group
+            )
+        # the heartbeat runs in every configured state (inactive and active), so that a
+        # supervisor can tell a hung process from a component that deactivated itself
+        self._status_pub.start_heartbeat()
+        if self._fallback_runner is None:
+            self._fallback_runner = FallbackRunner(
+                self.fallbacks, self.health_status, self.get_logger(), node=self,
+                rate=self.config.fallback_rate, callback_group=self.callback_group,
+            )
+            self._fallback_runner.start()
+        self.custom_on_configure()
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        return self._transition("activate", self._activate)
+
+    def _activate(self) -> None:
+        if self._runner is None:
+            self._runner = make_runner(self.run_type, self)
+        self._runner.start()
+        self._start_events()
+        self.custom_on_activate()
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        return self._transition("deactivate", self._deactivate)
+
+    def _deactivate(self) -> None:
+        try:
+            self.custom_on_deactivate()
+        finally:
+            self._stop_running()
+
+    def _stop_running(self) -> None:
+        if self._event_watcher is not None:
+            self._event_watcher.stop()
+            self._event_watcher = None
+        if self._runner is not None:
+            self._runner.stop()
+            self._runner = None
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        def steps() -> None:
+            try:
+                self.custom_on_cleanup()
+            finally:
+                self._teardown_configured()
+
+        return self._transition("cleanup", steps)
+
+    def _teardown_configured(self) -> None:
+        self._stop_running()
+        if self._fallback_runner is not None:
+            self._fallback_runner.close()
+            self._fallback_runner = None
+        self._runtime_services.destroy()
+        self._wiring.destroy()
+        if self._status_pub is not None:
+            self._status_pub.close()
+            self._status_pub = None
+        self.health_status.set_healthy()
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        def steps() -> None:
+            try:
+                self.custom_on_shutdown()
+            finally:
+                self._teardown_configured()
+
+        return self._transition("shutdown", steps)
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self.get_logger().error(f"error processing (from {state.label})")
+        try:
+            self.custom_on_error()
+        except Exception as exc:  # noqa: BLE001
+            self.get_logger().error(f"custom_on_error raised: {exc}")
+        self._teardown_configured()
+        return _SUCCESS  # back to unconfigured
+
+    def destroy_node(self) -> None:
+        """Stop the timers and collaborators, then destroy the node."""
+        try:
+            self._teardown_configured()
+        except Exception as exc:  # noqa: BLE001 - destroying anyway
+            self.get_logger().debug(f"teardown before destroy: {exc}")
+        super().destroy_node()
+
+    # --- helpers -------------------------------------------------------------------------
+    def _load_config_file(self) -> None:
+        if not self.config_file:
+            return
+        data = load_config_file(self.config_file, section=self.get_name())
+        merged = deep_merge(deep_merge(self.config.asdict(), data), self._explicit_config)
+        self.config.copy_from(structure(type(self.config), merged, path=self.config_file))
+
+    def _apply_log_level(self) -> None:
+        level = _LEVELS.get(self.config.log_level)
+        if level is not None:
+            self.get_logger().set_level(level)
+
+    def _on_config_changed(self, names: list[str]) -> None:
+        if "log_level" in names:
+            self._apply_log_level()
+        if "loop_rate" in names and isinstance(self._runner, TimedRunner):
+            self._runner.set_rate(self.config.loop_rate)
+
+    def _start_events(self) -> None:
+        if not self._event_actions or self._event_watcher is not None:
+            return
+        try:
+            from sugarcoat.core.event_watcher import EventWatcher
+        except ImportError:
+            self.get_logger().warning("events hosted but sugarcoat.core.event_watcher missing")
+            return
+        watcher = EventWatcher(self, callback_group=self.callback_group)
+        for event, actions in self._event_actions:
+            watcher.add(event, actions)
+        watcher.start()
+        self._event_watcher = watcher
+
+    def _report_exception(self, where: str, exc: BaseException) -> None:
+        text = f"{where}: {type(exc).__name__}: {exc}"
+        if self.health_status.message != text:
+            self.get_logger().error(f"{text}\n{''.join(traceback.format_exception(exc))}")
+        self.health_status.set_fail_component([self.get_name()], msg=text)
+
+    def _guarded_step(self) -> None:
+        try:
+            self._execution_step()
+        except Exception as exc:  # noqa: BLE001 - the fallbacks handle it
+            self._report_exception("_execution_step", exc)
+
+    def _on_input(self, topic_name: str, msg: Any) -> None:
+        if self.run_type is ComponentRunType.EVENT and self._runner is not None:
+            if self._runner.running:
+                self.triggering_topic = topic_name
+                self._execution_step()
+
+    def _guarded_service(self, request: Any, response: Any) -> Any:
+        try:
+            return self.main_service_callback(request, response)
+        except Exception as exc:  # noqa: BLE001
+            self._report_exception("main_service_callback", exc)
+            return response
+
+    def _guarded_action(self, goal_handle: Any) -> Any:
+        try:
+            return self.main_action_callback(goal_handle)
+        except Exception as exc:  # noqa: BLE001
+            self._report_exception("main_action_callback", exc)
+            goal_handle.abort()
+            return self.main_action_type.Result()  # type: ignore[union-attr]
+
+
+BaseComponent._sugarcoat_actions = _collect_actions(BaseComponent)

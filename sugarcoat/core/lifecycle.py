@@ -1,0 +1,238 @@
+"""Lifecycle glue shared by every component: safe transitions and the built-in actions.
+
+:class:`LifecycleActions` is a mixin for :class:`~sugarcoat.core.component.BaseComponent`.
+It makes the standard ``<node>/change_state`` service answer ``success=False`` to an invalid
+request instead of letting rcl's error escape from spin (gotcha 2), serialises transitions
+with a re-entrant lock, publishes the status after each transition (its ``lifecycle_state``
+changed) and provides the built-in actions ``start``, ``stop`` and ``restart``.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from lifecycle_msgs.msg import State, Transition
+from rclpy.lifecycle import TransitionCallbackReturn
+
+from sugarcoat.config import BaseAttrs, deep_merge, load_config_file, structure
+from sugarcoat.errors import ComponentError, ConfigError
+from sugarcoat.utils import component_action
+
+from .parameters import nest_name
+
+__all__ = ["LifecycleActions", "STATE_LABELS"]
+
+STATE_LABELS = {
+    State.PRIMARY_STATE_UNCONFIGURED: "unconfigured",
+    State.PRIMARY_STATE_INACTIVE: "inactive",
+    State.PRIMARY_STATE_ACTIVE: "active",
+    State.PRIMARY_STATE_FINALIZED: "finalized",
+}
+
+
+class LifecycleActions:
+    """Mixin: safe lifecycle transitions and the start/stop/restart actions."""
+
+    _transition_lock: threading.RLock
+
+    def _install_safe_change_state(self: Any) -> None:
+        """Wrap the change_state service callback so a bad request is answered, not raised."""
+        self._transition_lock = threading.RLock()
+        original = self._LifecycleNodeMixin__on_change_state
+
+        def safe_change_state(req: Any, resp: Any) -> Any:
+            with self._transition_lock:
+                try:
+                    resp = original(req, resp)
+                except Exception as exc:  # noqa: BLE001 - RCLError for an invalid transition
+                    self.get_logger().warning(
+                        f"refused transition {req.transition.id} "
+                        f"'{req.transition.label}' from {self.lifecycle_state}: {exc}"
+                    )
+                    resp.success = False
+            self._after_transition()
+            return resp
+
+        srv = getattr(self, "_service_change_state", None)
+        if srv is not None:
+            srv.callback = safe_change_state
+
+    def _after_transition(self: Any) -> None:
+        status_pub = getattr(self, "_status_pub", None)
+        if status_pub is not None:
+            status_pub.publish()
+
+    @property
+    def lifecycle_state(self: Any) -> str:
+        """``unconfigured``, ``inactive``, ``active``, ``finalized`` (or a transition label)."""
+        return str(self._state_machine.current_state[1])
+
+    @property
+    def lifecycle_state_id(self: Any) -> int:
+        """The lifecycle_msgs State id of the current state."""
+        return int(self._state_machine.current_state[0])
+
+    def _trigger(self: Any, transition_id: int) -> bool:
+        """Run one transition by id; False (logged) if it is invalid or fails."""
+        with self._transition_lock:
+            try:
+                ret = self._LifecycleNodeMixin__change_state(transition_id)
+            except Exception as exc:  # noqa: BLE001 - invalid transition
+                self.get_logger().warning(
+                    f"transition {transition_id} not possible from {self.lifecycle_state}: {exc}"
+                )
+                return False
+        self._after_transition()
+        return ret == TransitionCallbackReturn.SUCCESS
+
+    # rclpy's trigger_* keep their behaviour (raise on an invalid transition) and publish.
+    def trigger_configure(self: Any) -> Any:
+        with self._transition_lock:
+            ret = super().trigger_configure()  # type: ignore[misc]
+        self._after_transition()
+        return ret
+
+    def trigger_activate(self: Any) -> Any:
+        with self._transition_lock:
+            ret = super().trigger_activate()  # type: ignore[misc]
+        self._after_transition()
+        return ret
+
+    def trigger_deactivate(self: Any) -> Any:
+        with self._transition_lock:
+            ret = super().trigger_deactivate()  # type: ignore[misc]
+        self._after_transition()
+        return ret
+
+    def trigger_cleanup(self: Any) -> Any:
+        with self._transition_lock:
+            ret = super().trigger_cleanup()  # type: ignore[misc]
+        self._after_transition()
+        return ret
+
+    def trigger_shutdown(self: Any) -> Any:
+        with self._transition_lock:
+            ret = super().trigger_shutdown()  # type: ignore[misc]
+        self._after_transition()
+        return ret
+
+    # --- built-in actions ----------------------------------------------------------------
+    @component_action
+    def start(self: Any) -> bool:
+        """Bring the component to ACTIVE (configuring it first if needed)."""
+        with self._transition_lock:
+            if self.lifecycle_state == "unconfigured":
+                if not self._trigger(Transition.TRANSITION_CONFIGURE):
+                    return False
+            if self.lifecycle_state == "inactive":
+                return self._trigger(Transition.TRANSITION_ACTIVATE)
+            return self.lifecycle_state == "active"
+
+    @component_action
+    def stop(self: Any) -> bool:
+        """Bring an ACTIVE component to INACTIVE (True if it is not active already)."""
+        with self._transition_lock:
+            if self.lifecycle_state == "active":
+                return self._trigger(Transition.TRANSITION_DEACTIVATE)
+            return self.lifecycle_state in ("inactive", "unconfigured")
+
+    @component_action
+    def restart(self: Any, wait_time: float | None = None) -> bool:
+        """Deactivate, wait ``wait_time`` seconds if given, then activate again."""
+        with self._transition_lock:
+            if not self.stop():
+                return False
+            if wait_time:
+                time.sleep(float(wait_time))
+            return self.start()
+
+    @component_action
+    def reconfigure(
+        self: Any, new_config: Mapping[str, Any] | BaseAttrs | str, keep_alive: bool = False
+    ) -> bool:
+        """Replace the config (dict: merged over the current one; str: a config file path).
+
+        With ``keep_alive=False`` an active component is deactivated, reconfigured and
+        activated again; otherwise the values change in place.
+
+        Raises:
+            ConfigError: the new config is invalid (nothing changes).
+        """
+        cls = type(self.config)
+        if isinstance(new_config, str | Path):
+            new_config = load_config_file(new_config, section=self.get_name())
+        if isinstance(new_config, Mapping):
+            new = structure(cls, deep_merge(self.config.asdict(), new_config), path="config")
+        elif isinstance(new_config, cls):
+            new = new_config
+        else:
+            raise ConfigError(
+                "reconfigure needs a dict or a config of the component's class",
+                path="new_config", expected=cls.__name__, got=type(new_config).__name__,
+            )
+        restart = not keep_alive and self.lifecycle_state == "active"
+        if restart and not self.stop():
+            return False
+        old = cls.from_dict(self.config.asdict())
+        self.config.copy_from(new)
+        self._params.sync_from_config()
+        changed = [k for k, v in self.config.asdict().items() if old.asdict().get(k) != v]
+        self._on_config_changed(changed)
+        return self.start() if restart else True
+
+    def reconfigure_from_file(self: Any, path: str | Path, keep_alive: bool = False) -> bool:
+        """Reconfigure from a YAML/TOML/JSON file (``/**`` + the section of this node)."""
+        return self.reconfigure(str(path), keep_alive=keep_alive)
+
+    @component_action
+    def set_param(self: Any, name: str, value: Any, keep_alive: bool = True) -> bool:
+        """Set one config field (dotted name for nested configs), validated."""
+        return self.set_params([name], [value], keep_alive=keep_alive)
+
+    @component_action
+    def set_params(self: Any, names: list[str], values: list[Any], keep_alive: bool = True) -> bool:
+        """Set several config fields at once (all or nothing), validated.
+
+        Returns False (and logs the reason) when a value or name is refused; fields that are
+        not ROS parameters (dicts, arrays...) are set through :meth:`reconfigure`.
+        """
+        if len(names) != len(values):
+            raise ComponentError(
+                "set_params needs as many values as names", expected=len(names), got=len(values)
+            )
+        restart = not keep_alive and self.lifecycle_state == "active"
+        if all(n in self._params.names for n in names):
+            if restart and not self.stop():
+                return False
+            ok, reason = self._params.set(list(names), list(values))
+            if not ok:
+                self.get_logger().warning(f"set_params refused: {reason}")
+            return (self.start() and ok) if restart else ok
+        nested: dict[str, Any] = {}
+        for n, v in zip(names, values, strict=True):
+            nested = deep_merge(nested, nest_name(n, v))
+        try:
+            return self.reconfigure(nested, keep_alive=keep_alive)
+        except ConfigError as exc:
+            self.get_logger().warning(f"set_params refused: {exc}")
+            return False
+
+    # --- topics --------------------------------------------------------------------------
+    def replace_topic(
+        self: Any,
+        direction: str,
+        old_name: str,
+        new_name: str,
+        msg_type: Any = None,
+        keep_alive: bool = True,
+    ) -> bool:
+        """Replace an input/output topic; live entities are recreated at once."""
+        restart = not keep_alive and self.lifecycle_state == "active"
+        if restart and not self.stop():
+            return False
+        self._wiring.replace(direction, old_name, new_name, msg_type)
+        return self.start() if restart else True

@@ -1,0 +1,245 @@
+"""Traces of event firings: what fired, why, and what its actions did.
+
+Every firing becomes a :class:`TraceRecord`: the event name, when, the field values that
+made the condition true, and per action its outcome (ok / error + message, duration).
+:class:`TraceRecorder` keeps the last N in memory (a ``collections.deque``) and writes
+each to an optional :class:`TraceSink` (JSON lines). Thread-safe. Pure: no rclpy.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import math
+import os
+import threading
+import time
+from collections.abc import Callable, Mapping
+from typing import IO, Any
+
+import attrs
+
+__all__ = [
+    "ActionOutcome", "TraceRecord", "TraceRecorder", "TraceSink", "TRACE_FILE_ENV", "to_jsonable",
+]
+
+
+def to_jsonable(value: Any, _depth: int = 0) -> Any:
+    """A JSON-friendly copy of ``value`` (numpy, array.array, bytes, ROS messages)."""
+    if value is None or isinstance(value, bool | int | str):
+        return value
+    if isinstance(value, float):
+        return value if math.isfinite(value) else str(value)
+    if _depth > 8:
+        return repr(value)
+    if isinstance(value, bytes | bytearray):
+        return value.hex()
+    if isinstance(value, Mapping):
+        return {str(k): to_jsonable(v, _depth + 1) for k, v in value.items()}
+    if isinstance(value, list | tuple | set | frozenset):
+        return [to_jsonable(v, _depth + 1) for v in value]
+    tolist = getattr(value, "tolist", None)  # numpy arrays/scalars, array.array
+    if callable(tolist):
+        return to_jsonable(tolist(), _depth + 1)
+    fields = getattr(value, "get_fields_and_field_types", None)  # a ROS message
+    if callable(fields):
+        return {k: to_jsonable(getattr(value, k, None), _depth + 1) for k in fields()}
+    return repr(value)
+
+
+@attrs.define(frozen=True)
+class ActionOutcome:
+    """What one action of a firing did.
+
+    Attributes:
+        action: the action's name.
+        ok: it returned without raising (and did not return False).
+        message: the error message, or a short repr of the result.
+        duration: seconds it ran.
+    """
+
+    action: str
+    ok: bool
+    message: str = ""
+    duration: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly form."""
+        return {"action": self.action, "ok": self.ok, "message": self.message,
+                "duration": self.duration}
+
+
+@attrs.define(frozen=True)
+class TraceRecord:
+    """One firing of one event.
+
+    Attributes:
+        event: the event's name.
+        time: wall-clock time of the firing (``time.time()``).
+        values: ``{"topic.path": value}`` that made the condition true.
+        actions: the outcome of each action, in order.
+        owner: who ran it (the Monitor's or the component's node name).
+        latency: seconds from the firing decision to the start of the first action.
+    """
+
+    event: str
+    time: float
+    values: dict[str, Any] = attrs.field(factory=dict)
+    actions: tuple[ActionOutcome, ...] = ()
+    owner: str = ""
+    latency: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        """True when every action succeeded."""
+        return all(a.ok for a in self.actions)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly form (values converted with :func:`to_jsonable`)."""
+        return {
+            "event": self.event,
+            "time": self.time,
+            "owner": self.owner,
+            "latency": self.latency,
+            "values": to_jsonable(self.values),
+            "actions": [a.to_dict() for a in self.actions],
+            "ok": self.ok,
+        }
+
+
+class TraceSink:
+    """Appends each record as one JSON line to ``path`` (created with its folders).
+
+    Args:
+        path: the file to append to.
+        flush: flush after every record (default True: a crash loses nothing).
+    """
+
+    def __init__(self, path: str | os.PathLike[str], flush: bool = True) -> None:
+        self.path = os.fspath(path)
+        folder = os.path.dirname(self.path)
+        if folder:
+            os.makedirs(folder, exist_ok=True)
+        self._fh: IO[str] | None = open(self.path, "a", encoding="utf-8")  # noqa: SIM115
+        self._flush = flush
+        self._lock = threading.Lock()
+
+    def write(self, record: TraceRecord) -> None:
+        """Append one record (silently ignored after :meth:`close`)."""
+        line = json.dumps(record.to_dict(), sort_keys=True)
+        with self._lock:
+            if self._fh is None:
+                return
+            self._fh.write(line + "\n")
+            if self._flush:
+                self._fh.flush()
+
+    def close(self) -> None:
+        """Flush and close the file."""
+        with self._lock:
+            if self._fh is not None:
+                self._fh.close()
+                self._fh = None
+
+    def __enter__(self) -> TraceSink:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class TraceRecorder:
+    """A bounded, thread-safe ring of :class:`TraceRecord` with an optional sink.
+
+    Args:
+        maxlen: records kept in memory (oldest dropped first).
+        sink: a :class:`TraceSink` each record is also written to.
+    """
+
+    def __init__(self, maxlen: int = 1000, sink: TraceSink | None = None) -> None:
+        self._ring: collections.deque[TraceRecord] = collections.deque(maxlen=maxlen)
+        self._lock = threading.Lock()
+        self._cond = threading.Condition(self._lock)
+        self._total = 0
+        self.sink = sink
+        self._listeners: list[Callable[[TraceRecord], Any]] = []
+
+    def record(self, record: TraceRecord) -> None:
+        """Store ``record``, write it to the sink, call the listeners."""
+        with self._cond:
+            self._ring.append(record)
+            self._total += 1
+            self._cond.notify_all()
+        if self.sink is not None:
+            try:
+                self.sink.write(record)
+            except (OSError, TypeError, ValueError):
+                pass
+        for fn in list(self._listeners):
+            try:
+                fn(record)
+            except Exception:  # a listener never breaks the recorder
+                pass
+
+    def add_listener(self, fn: Callable[[TraceRecord], Any]) -> None:
+        """Call ``fn(record)`` after every record."""
+        self._listeners.append(fn)
+
+    def records(self, event: str | None = None) -> list[TraceRecord]:
+        """A copy of the kept records (of one event when given), oldest first."""
+        with self._lock:
+            items = list(self._ring)
+        return items if event is None else [r for r in items if r.event == event]
+
+    @property
+    def total(self) -> int:
+        """How many records were ever recorded (also those dropped from the ring)."""
+        return self._total
+
+    def wait_for(self, count: int, timeout: float) -> bool:
+        """Block until :attr:`total` ≥ ``count`` or ``timeout`` s; True if reached."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while self._total < count:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return False
+                self._cond.wait(remaining)
+            return True
+
+    def clear(self) -> None:
+        """Drop the kept records (the total stays)."""
+        with self._lock:
+            self._ring.clear()
+
+    def __len__(self) -> int:
+        with self._lock:
+            return len(self._ring)
+
+    @classmethod
+    def shared(cls) -> TraceRecorder:
+        """The process-wide recorder every EventWatcher and Monitor also records into.
+
+        ``sugar run`` reads it for its live table. When the environment variable
+        ``SUGARCOAT_TRACE_FILE`` is set (the launcher sets it for component processes
+        under ``--trace``), its records are appended to that file as JSON lines.
+        """
+        with _SHARED_LOCK:
+            global _SHARED
+            if _SHARED is None:
+                path = os.environ.get(TRACE_FILE_ENV)
+                _SHARED = cls(sink=TraceSink(path) if path else None)
+            return _SHARED
+
+    @classmethod
+    def forwarding_to_shared(cls, sink: TraceSink | None = None) -> TraceRecorder:
+        """A new recorder whose records also go to :meth:`shared`."""
+        rec = cls(sink=sink)
+        rec.add_listener(cls.shared().record)
+        return rec
+
+
+#: environment variable naming the JSON-lines trace file of a process
+TRACE_FILE_ENV = "SUGARCOAT_TRACE_FILE"
+_SHARED: TraceRecorder | None = None
+_SHARED_LOCK = threading.Lock()

@@ -1,0 +1,228 @@
+"""A component's whole description as JSON: what a component process is started from.
+
+The launcher describes each component (class import path, name, namespace, config dict,
+inputs/outputs as Topic dicts, fallbacks, extra constructor kwargs) and passes the JSON to
+``python -m sugarcoat.launch.executable`` (``--description JSON`` or ``@file``). Nothing is
+pickled or evaluated: the class is resolved by import path or by its entry point name in the
+``sugarcoat.components`` group, and every value is plain JSON.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any
+
+from sugarcoat.errors import LaunchError
+
+__all__ = ["ComponentSpec", "resolve_class", "describe_component", "ENTRY_POINT_GROUP"]
+
+ENTRY_POINT_GROUP = "sugarcoat.components"
+
+
+@dataclass
+class ComponentSpec:
+    """Everything needed to build one component in a fresh process.
+
+    Args:
+        name: the ROS node name.
+        component_type: ``package.module:ClassName`` or an entry point name (``demo.flaky``).
+        config: the configuration as a dict (structured by the class's config class).
+        inputs: input topics as ``Topic.to_dict()`` dicts.
+        outputs: output topics as dicts.
+        fallbacks: the fallbacks as a dict (``ComponentFallbacks.to_dict()``), if any.
+        namespace: ROS namespace.
+        config_file: a configuration file the component loads (its section).
+        kwargs: further JSON-able constructor keyword arguments.
+        fallbacks_obj: the live fallbacks object, launcher side only (never serialised):
+            its ``on_giveup`` system actions run in the launcher when the process gives up.
+    """
+
+    name: str
+    component_type: str
+    config: dict[str, Any] = field(default_factory=dict)
+    inputs: list[dict[str, Any]] = field(default_factory=list)
+    outputs: list[dict[str, Any]] = field(default_factory=list)
+    fallbacks: dict[str, Any] | None = None
+    namespace: str = ""
+    config_file: str | None = None
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    fallbacks_obj: Any = field(default=None, repr=False, compare=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able dict (without ``fallbacks_obj``)."""
+        return {
+            "name": self.name,
+            "component_type": self.component_type,
+            "config": self.config,
+            "inputs": self.inputs,
+            "outputs": self.outputs,
+            "fallbacks": self.fallbacks,
+            "namespace": self.namespace,
+            "config_file": self.config_file,
+            "kwargs": self.kwargs,
+        }
+
+    def to_json(self) -> str:
+        """JSON text; raises LaunchError naming the component if something isn't JSON-able."""
+        try:
+            return json.dumps(self.to_dict())
+        except (TypeError, ValueError) as exc:
+            raise LaunchError(
+                f"component {self.name!r} cannot be described as JSON: {exc}",
+                path=f"components.{self.name}",
+                hint="configs, topics and kwargs of a process component must be plain data",
+            ) from exc
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ComponentSpec:
+        """Inverse of :meth:`to_dict`; unknown keys are an error."""
+        if not isinstance(data, dict):
+            raise LaunchError("a component description must be a JSON object", got=data)
+        known = {
+            "name", "component_type", "config", "inputs", "outputs", "fallbacks",
+            "namespace", "config_file", "kwargs",
+        }
+        extra = set(data) - known
+        if extra:
+            raise LaunchError(
+                f"unknown keys in component description: {sorted(extra)}",
+                expected=sorted(known),
+                got=sorted(extra),
+            )
+        if "name" not in data or "component_type" not in data:
+            raise LaunchError("a component description needs 'name' and 'component_type'")
+        return cls(**data)
+
+    @classmethod
+    def from_json(cls, text: str) -> ComponentSpec:
+        """Parse JSON text (never evaluated)."""
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise LaunchError(f"component description is not valid JSON: {exc}") from exc
+        return cls.from_dict(data)
+
+    @property
+    def fqn(self) -> str:
+        """Fully qualified node name, e.g. ``/ns/driver``."""
+        ns = self.namespace.strip("/")
+        return f"/{ns}/{self.name}" if ns else f"/{self.name}"
+
+    def build(self, **extra: Any) -> Any:
+        """Construct the component in this process (rclpy must already be initialised).
+
+        A ``BaseComponent`` subclass gets typed topics, config and fallbacks; any other
+        class (e.g. a raw ``LifecycleNode`` subclass) gets ``component_name`` plus the
+        plain values.
+        """
+        cls = resolve_class(self.component_type, path=f"components.{self.name}.type")
+        kwargs: dict[str, Any] = dict(self.kwargs)
+        kwargs.update(extra)
+        if self.namespace:
+            kwargs["namespace"] = self.namespace
+        if _is_base_component(cls):
+            from sugarcoat.io.topic import Topic
+
+            if self.inputs:
+                kwargs["inputs"] = [Topic.from_dict(t) for t in self.inputs]
+            if self.outputs:
+                kwargs["outputs"] = [Topic.from_dict(t) for t in self.outputs]
+            if self.config:
+                kwargs["config"] = dict(self.config)  # structured (and checked) by the class
+            if self.config_file:
+                kwargs["config_file"] = self.config_file
+            if self.fallbacks:
+                kwargs["fallbacks"] = dict(self.fallbacks)  # ComponentFallbacks.from_dict
+        else:
+            for key in ("inputs", "outputs", "config"):
+                value = getattr(self, key)
+                if value:
+                    kwargs[key] = value
+        return cls(component_name=self.name, **kwargs)
+
+
+def _is_base_component(cls: type) -> bool:
+    """True for a BaseComponent subclass (checked by MRO: no import of the core needed)."""
+    return isinstance(cls, type) and any(
+        c.__name__ == "BaseComponent" and c.__module__ == "sugarcoat.core.component"
+        for c in cls.__mro__
+    )
+
+
+def resolve_class(spec: str, path: str | None = None) -> type:
+    """Resolve ``package.module:Class`` or an entry point name to a class (no eval)."""
+    if ":" in spec:
+        module_name, _, attr = spec.partition(":")
+        try:
+            obj: Any = importlib.import_module(module_name)
+            for part in attr.split("."):
+                obj = getattr(obj, part)
+        except (ImportError, AttributeError) as exc:
+            raise LaunchError(
+                f"cannot import component class {spec!r}: {exc}", path=path, got=spec
+            ) from exc
+        if not isinstance(obj, type):
+            raise LaunchError(f"{spec!r} is not a class", path=path, got=spec)
+        return obj
+    for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        if ep.name == spec:
+            return resolve_class(ep.value, path=path)
+    raise LaunchError(
+        f"unknown component type {spec!r}",
+        path=path,
+        expected=f"an entry point of {ENTRY_POINT_GROUP!r} or 'package.module:Class'",
+        got=spec,
+    )
+
+
+def _topic_dicts(component: Any, attrs: tuple[str, ...]) -> list[dict[str, Any]]:
+    for attr in attrs:
+        topics = getattr(component, attr, None)
+        if topics:
+            return [t.to_dict() if hasattr(t, "to_dict") else dict(t) for t in topics]
+    return []
+
+
+def describe_component(component: Any) -> ComponentSpec:
+    """Describe a live component object so that it can be rebuilt in another process.
+
+    Uses ``component.to_spec()`` when the class provides one; otherwise reads its class,
+    name, namespace, ``config.asdict()``, input/output topics and fallbacks.
+    """
+    if isinstance(component, ComponentSpec):
+        return component
+    if hasattr(component, "to_spec"):
+        spec = component.to_spec()
+        if isinstance(spec, ComponentSpec):
+            return spec
+        if isinstance(spec, dict):
+            return ComponentSpec.from_dict(spec)
+    cls = type(component)
+    name = component.get_name() if hasattr(component, "get_name") else component.name
+    namespace = component.get_namespace() if hasattr(component, "get_namespace") else ""
+    namespace = "" if namespace == "/" else namespace
+    config = getattr(component, "config", None)
+    config_dict: dict[str, Any] = {}
+    if config is not None:
+        config_dict = config.asdict() if hasattr(config, "asdict") else dict(config)
+    fallbacks = getattr(component, "fallbacks", None)
+    fb_dict = None
+    if fallbacks is not None and hasattr(fallbacks, "to_dict"):
+        try:
+            fb_dict = fallbacks.to_dict()
+        except Exception:  # a fallback bound to a non-describable callable
+            fb_dict = None
+    return ComponentSpec(
+        name=name,
+        component_type=f"{cls.__module__}:{cls.__qualname__}",
+        config=config_dict,
+        inputs=_topic_dicts(component, ("in_topics", "inputs", "_inputs")),
+        outputs=_topic_dicts(component, ("out_topics", "outputs", "_outputs")),
+        fallbacks=fb_dict,
+        namespace=namespace,
+        config_file=getattr(component, "config_file", None),
+        fallbacks_obj=fallbacks,
+    )

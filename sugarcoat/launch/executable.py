@@ -1,0 +1,153 @@
+"""One component in its own OS process: ``python -m sugarcoat.launch.executable``.
+
+Started by the launcher's supervisor with ``--description JSON`` (or ``@path`` to a JSON
+file) and ``--parent-pid PID``. The process:
+
+1. asks the kernel to SIGKILL it when its parent dies (``PR_SET_PDEATHSIG``) and then
+   checks ``getppid()`` against ``--parent-pid`` (the parent may have died before prctl);
+2. initialises rclpy without rclpy's signal handlers and installs its own: SIGTERM/SIGINT
+   end the spin loop, the node is shut down (lifecycle ``shutdown``) and the process exits 0;
+3. builds the component from its description and spins it with ``spin_once`` in an
+   EventsExecutor (a SingleThreadedExecutor if the node uses guard conditions), so signals
+   are always seen, until a signal, until the node reaches the
+   ``finalized`` lifecycle state (the launcher's orderly shutdown), or until the parent dies.
+
+Exit codes: 0 clean end, 2 bad arguments/description, 3 the component could not be built.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import os
+import signal
+import sys
+import threading
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+__all__ = ["main", "set_parent_death_signal", "load_description_text"]
+
+PR_SET_PDEATHSIG = 1
+EXIT_USAGE = 2
+EXIT_BUILD = 3
+
+
+def set_parent_death_signal(sig: int = signal.SIGKILL) -> bool:
+    """``prctl(PR_SET_PDEATHSIG, sig)``; False where unsupported (not Linux)."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def load_description_text(value: str) -> str:
+    """The JSON text of ``--description``: inline, or ``@path`` to a file."""
+    if value.startswith("@"):
+        return Path(value[1:]).read_text(encoding="utf-8")
+    return value
+
+
+def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="sugarcoat-component", description="Run one Sugarcoat component."
+    )
+    parser.add_argument("--description", required=True, help="JSON, or @FILE with JSON")
+    parser.add_argument("--parent-pid", type=int, default=None, help="launcher pid")
+    return parser.parse_args(argv)
+
+
+def _lifecycle_label(node: Any) -> str:
+    sm = getattr(node, "_state_machine", None)
+    if sm is None:
+        return "active"
+    try:
+        return str(sm.current_state[1])
+    except Exception:  # destroyed
+        return "finalized"
+
+
+def _events_executor() -> Any:
+    """rclpy's EventsExecutor (cheapest idle cost; see docs/internals.md)."""
+    from rclpy.experimental import EventsExecutor
+
+    return EventsExecutor()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``sugarcoat-component`` console script."""
+    set_parent_death_signal()
+    args = _parse(argv)
+    parent = args.parent_pid
+    if parent is not None and os.getppid() != parent:
+        return 0  # the launcher died before prctl took effect
+    stop = threading.Event()
+
+    def _on_signal(signum: int, _frame: Any) -> None:
+        stop.set()
+
+    signal.signal(signal.SIGTERM, _on_signal)
+    signal.signal(signal.SIGINT, _on_signal)
+
+    from sugarcoat.errors import SugarcoatError
+    from sugarcoat.launch.description import ComponentSpec
+
+    try:
+        spec = ComponentSpec.from_json(load_description_text(args.description))
+    except (OSError, SugarcoatError) as exc:
+        print(f"sugarcoat-component: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        try:
+            node = spec.build()
+        except Exception as exc:
+            print(f"sugarcoat-component: cannot build {spec.name!r}: {exc}", file=sys.stderr)
+            return EXIT_BUILD
+        events = not list(getattr(node, "guards", []))
+        executor = _events_executor() if events else SingleThreadedExecutor()
+        executor.add_node(node)
+        logger = node.get_logger()
+        checks = 0
+        while not stop.is_set() and rclpy.ok():
+            try:
+                executor.spin_once(timeout_sec=0.25)
+            except (ExternalShutdownException, KeyboardInterrupt):
+                break
+            except Exception as exc:  # a callback raised: log it and keep serving
+                if events and "Guard conditions not supported" in str(exc):
+                    executor.remove_node(node)
+                    executor.shutdown(timeout_sec=0.5)
+                    executor, events = SingleThreadedExecutor(), False
+                    executor.add_node(node)
+                    continue
+                logger.error(f"uncaught exception in a callback: {exc!r}")
+            if _lifecycle_label(node) == "finalized":
+                break
+            checks += 1
+            if parent is not None and checks % 8 == 0 and os.getppid() != parent:
+                break
+        if _lifecycle_label(node) not in ("finalized",):
+            try:
+                node.trigger_shutdown()
+            except Exception:  # noqa: S110 - best effort on the way out
+                pass
+        executor.shutdown(timeout_sec=1.0)
+        try:
+            node.destroy_node()
+        except Exception:  # noqa: S110
+            pass
+    finally:
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

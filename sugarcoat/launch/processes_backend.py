@@ -1,0 +1,290 @@
+"""Processes mode: every component in its own OS process, supervised from here.
+
+The launcher process keeps one node (``sugarcoat_launcher``) and the Monitor, spun in the
+background; a :class:`RemoteDriver` drives each child through its lifecycle services, and
+a :class:`Supervisor` spawns, watches and restarts the children. All children are spawned
+at once; their bring-up then follows the dependency graph.
+
+After a crash or a hang the supervisor respawns the process under the restart policy and
+this backend brings it back to the state it had (INACTIVE or ACTIVE); the component
+re-arms its events on activate. A process that does not come back within the activation
+timeout is killed and counts as one more failure. Past ``max_restarts`` the component's
+``on_giveup`` system actions (log, publish...) run here, in the launcher.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from concurrent.futures import Future
+from typing import Any
+
+from sugarcoat.errors import LaunchError
+from sugarcoat.launch.description import ComponentSpec
+from sugarcoat.launch.executors import ExecutorPool
+from sugarcoat.launch.lifecycle_driver import RemoteDriver
+from sugarcoat.launch.ordering import DependencyGraph
+from sugarcoat.launch.policy import RestartPolicy
+from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
+from sugarcoat.launch.sequencing import activation_closure, bring_up, shut_down, take_down
+from sugarcoat.launch.supervisor import Supervisor
+
+__all__ = ["ProcessesBackend"]
+
+_log = logging.getLogger("sugarcoat.launch.processes")
+
+
+class ProcessesBackend:
+    """Runs each component in a child process.
+
+    Args:
+        specs: one :class:`ComponentSpec` per component.
+        policy: restart policy.
+        hang_timeout: seconds without heartbeat before a child counts as hung.
+        activation_timeout: deadline of a bring-up (first or after a restart).
+        node_name: name of the launcher's own node.
+    """
+
+    mode = "processes"
+
+    def __init__(
+        self,
+        specs: list[ComponentSpec],
+        policy: RestartPolicy,
+        hang_timeout: float = 1.0,
+        activation_timeout: float = 10.0,
+        node_name: str = "sugarcoat_launcher",
+    ) -> None:
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.node import Node
+        from rclpy.signals import SignalHandlerOptions
+
+        self.specs = {s.name: s for s in specs}
+        self.activation_timeout = activation_timeout
+        self.context = Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = Node(node_name, context=self.context)
+        self.pool = ExecutorPool("auto", context=self.context, spin_timeout=1.0)
+        self.pool.add(self.node)
+        self.driver = RemoteDriver(self.node)
+        self.extra_nodes: list[Any] = []
+        self.wanted: dict[str, str] = {}  # name -> "active" | "inactive"
+        self.gave_up: list[str] = []
+        self._bringup_exit: dict[str, int | None] = {}
+        self._stopping = threading.Event()
+        self._closed = False
+        self.giveup_handlers: list[Any] = []
+        for spec in specs:
+            self.driver.add(spec.name, spec.fqn)
+        self.supervisor = Supervisor(
+            policy,
+            hang_timeout=hang_timeout,
+            heartbeat=self._heartbeat,
+            on_respawned=self._on_respawned,
+            on_exit=self._on_exit,
+            on_giveup=self._on_giveup,
+        )
+        for spec in specs:
+            self.supervisor.add(spec)
+
+    def add_node(self, node: Any) -> None:
+        """Spin an extra node (the Monitor) in the launcher."""
+        self.extra_nodes.append(node)
+        self.pool.add(node)
+
+    # --- callbacks from the supervisor thread (never block) -----------------------------
+    def _heartbeat(self, name: str) -> tuple[int, float | None]:
+        hb = self.driver.heartbeat(name)
+        return hb.count, hb.last
+
+    def _on_exit(self, name: str, code: int | None, hung: bool) -> None:
+        what = "hung" if hung else f"exited with code {code}"
+        if name not in self.wanted:
+            self._bringup_exit[name] = code
+        if not self._stopping.is_set():
+            _log.warning("component %s %s", name, what)
+
+    def _on_respawned(self, name: str) -> None:
+        self.driver.reset(name)
+        self.driver.submit(self._recover, name)
+
+    def _recover(self, name: str) -> bool:
+        """Bring a respawned process back to its wanted state, or fail it.
+
+        The driver probes ``get_state`` first (state unknown after reset), so the dead
+        process's server, still in the DDS graph, is never mistaken for the new one.
+        """
+        deadline = time.monotonic() + self.activation_timeout
+        target = self.wanted.get(name, "active")
+        ok = self.driver.transition_now(name, "configure", self.activation_timeout)
+        if ok and target == "active":
+            remaining = max(0.05, deadline - time.monotonic())
+            ok = self.driver.transition_now(name, "activate", remaining)
+        if self._stopping.is_set():
+            return ok
+        if ok:
+            self.supervisor.mark_running(name)
+            _log.info("component %s is %s again", name, target.upper())
+        else:
+            self.supervisor.fail(name, f"not {target.upper()} after restart")
+        return ok
+
+    def _on_giveup(self, name: str) -> None:
+        if name not in self.gave_up:
+            self.gave_up.append(name)
+        _log.error("component %s gave up after %d restarts", name,
+                   self.supervisor.children[name].restarts)
+        for handler in list(self.giveup_handlers):
+            self.driver.submit(handler, name)
+
+    # --- lifecycle ----------------------------------------------------------------------
+    def start(self, graph: DependencyGraph, to_activate: list[str], timeout: float,
+              abort: Any = None) -> dict[str, float]:
+        """Spawn every child at once, then configure/activate in dependency order."""
+        targets = activation_closure(graph, to_activate)
+        self.supervisor.start_all()
+
+        def check() -> LaunchError | None:
+            for name, code in self._bringup_exit.items():
+                return LaunchError(
+                    f"component {name!r} exited with code {code} during bring-up",
+                    path=f"components.{name}",
+                    hint="run it alone: python -m sugarcoat.launch.executable",
+                )
+            return abort() if abort is not None else None
+
+        def running(name: str) -> None:
+            # from now on an exit of this component is handled by the restart policy
+            self.wanted[name] = "active"
+            self.supervisor.mark_running(name)
+
+        reached = bring_up(graph, self.driver, list(targets), timeout, abort=check,
+                           on_active=running)
+        for name in graph.names:
+            if name not in targets:
+                self.wanted[name] = "inactive"
+                self.supervisor.mark_running(name)
+        return reached
+
+    def stop(self, graph: DependencyGraph, grace: float,
+             escalated: threading.Event | None = None) -> list[str]:
+        """Orderly shutdown in reverse order; SIGTERM, then SIGKILL what is left."""
+        if self._closed:
+            return []
+        self._stopping.set()
+        self.supervisor.begin_shutdown()
+        deadline = time.monotonic() + grace
+        unclean: list[str] = []
+        if escalated is None or not escalated.is_set():
+
+            def down(name: str) -> bool:
+                if not take_down(self.driver, name, max(0.05, deadline - time.monotonic())):
+                    return False  # unresponsive: SIGTERM/SIGKILL follow at once
+                return self.supervisor.wait_exit(name, max(0.0, deadline - time.monotonic()))
+
+            alive = self.supervisor.pids()
+            unclean = shut_down(
+                graph,
+                lambda n: self.driver.submit(down, n),
+                grace,
+                skip=lambda n: alive.get(n) is None,
+                escalated=escalated,
+            )
+        if escalated is not None and escalated.is_set():
+            killed = self.supervisor.kill_all()
+        else:
+            killed = self.supervisor.terminate_all(grace=1.0)
+        for name in killed:
+            if name not in unclean:
+                unclean.append(name)
+        self.close()
+        return unclean
+
+    def kill_now(self) -> None:
+        """Escalation: SIGKILL every child at once (second Ctrl-C)."""
+        self._stopping.set()
+        self.driver.abort()
+        self.supervisor.kill_all()
+
+    def close(self) -> None:
+        """Reap children, stop the threads, destroy the node, shut the context down."""
+        if self._closed:
+            return
+        self._closed = True
+        self._stopping.set()
+        if any(p is not None for p in self.supervisor.pids().values()):
+            self.supervisor.kill_all()
+        self.supervisor.close()
+        self.driver.close()
+        joined = self.pool.stop(timeout=2.0)
+        if joined:
+            for node in [*self.extra_nodes, self.node]:
+                try:
+                    node.destroy_node()
+                except Exception:  # noqa: S110 - already destroyed
+                    pass
+        self.context.try_shutdown()
+
+    def request(self, name: str, kind: str) -> Future[bool]:
+        """start | stop | restart one component through its lifecycle services.
+
+        ``restart`` is deactivate → activate (the process stays; a crashed process is
+        respawned by the supervisor, not by this). ``start``/``restart`` of a component that
+        gave up respawns it with a fresh restart budget.
+        """
+        if kind in ("start", "restart") and self.supervisor.respawn(name):
+            # it had given up (or exited): a new process, brought up by _recover
+            self.wanted[name] = "active"
+            done: Future[bool] = Future()
+            done.set_result(True)
+            return done
+
+        def run() -> bool:
+            state = self.driver.get_state_now(name, 1.0) or self.driver.state(name)
+            t = self.activation_timeout
+            if kind == "stop":
+                self.supervisor.expect_heartbeat(name, False)
+                self.wanted[name] = "inactive"
+                return state != "active" or self.driver.transition_now(name, "deactivate", t)
+            if kind == "restart" and state == "active":
+                self.supervisor.expect_heartbeat(name, False)
+                if not self.driver.transition_now(name, "deactivate", t):
+                    return False
+                state = "inactive"
+            if state == "unconfigured" and not self.driver.transition_now(name, "configure", t):
+                return False
+            ok = state == "active" or self.driver.transition_now(name, "activate", t)
+            if ok:
+                self.wanted[name] = "active"
+                self.supervisor.mark_running(name)
+            return ok
+
+        return self.driver.submit(run)
+
+    # --- status ---------------------------------------------------------------------------
+    def status(self) -> dict[str, ComponentInfo]:
+        """One row per component."""
+        out = {}
+        now = time.monotonic()
+        for name, child in self.supervisor.children.items():
+            hb = self.driver.heartbeat(name)
+            pid = child.pid
+            state = self.driver.state(name)
+            if pid is None:
+                state = "down"
+            elif hb.lifecycle_state and hb.last is not None and now - hb.last < 1.0:
+                state = hb.lifecycle_state if state == "unknown" else state
+            out[name] = ComponentInfo(
+                name=name,
+                lifecycle_state=state,
+                health=HEALTH_NAMES.get(hb.health, "unknown") if hb.health is not None
+                else "unknown",
+                restarts=child.restarts,
+                pid=pid,
+                phase=child.phase,
+                mode="processes",
+                heartbeat_age=None if hb.last is None else round(now - hb.last, 3),
+            )
+        return out

@@ -1,0 +1,267 @@
+"""Ordered bring-up and shutdown over a :class:`LifecycleDriver` (mode-agnostic).
+
+Bring-up: every component is configured at once; a component is activated as soon as it
+is INACTIVE and all its ``depends_on`` are ACTIVE (no level barriers: independent chains
+come up concurrently). Readiness is the state the component reports through the driver,
+never a sleep. One deadline covers the whole bring-up.
+
+Shutdown: a component is taken down (deactivate → cleanup → shutdown) once every component
+that depends on it is down — the reverse of the bring-up order — again concurrently where
+the graph allows, within one deadline.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable, Iterable
+from concurrent.futures import Future
+from typing import Any
+
+from sugarcoat.errors import ActivationTimeoutError, LaunchError
+from sugarcoat.launch.lifecycle_driver import LifecycleDriver
+from sugarcoat.launch.ordering import DependencyGraph
+
+__all__ = ["bring_up", "take_down", "shut_down", "activation_closure"]
+
+_TRANSITION_STATES = frozenset(
+    {"configuring", "activating", "deactivating", "cleaningup", "shuttingdown",
+     "errorprocessing"})
+
+
+def activation_closure(graph: DependencyGraph, wanted: Iterable[str]) -> set[str]:
+    """``wanted`` plus everything it depends on, transitively (compose semantics)."""
+    out: set[str] = set()
+    stack = list(wanted)
+    while stack:
+        name = stack.pop()
+        if name in out:
+            continue
+        out.add(name)
+        stack.extend(graph.depends_on[name])
+    return out
+
+
+def bring_up(
+    graph: DependencyGraph,
+    driver: LifecycleDriver,
+    to_activate: Iterable[str],
+    timeout: float,
+    abort: Callable[[], LaunchError | None] | None = None,
+    on_active: Callable[[str], None] | None = None,
+) -> dict[str, float]:
+    """Configure every component of ``graph``, activate ``to_activate`` in order.
+
+    Args:
+        graph: the components and their dependencies.
+        driver: performs the transitions.
+        to_activate: components to bring to ACTIVE (their dependencies are added); the
+            others stop at INACTIVE.
+        timeout: seconds for the whole bring-up.
+        abort: polled while waiting; a returned error ends the bring-up with it (e.g. a
+            component process exited, or a signal arrived).
+        on_active: called with each component's name once it is ACTIVE.
+
+    Returns:
+        ``{name: monotonic time it reached its target state}``.
+
+    Raises:
+        ActivationTimeoutError: a component did not reach its target state in time; the
+            error names the first such component whose dependencies were ready, and the
+            state it was stuck in.
+        LaunchError: a transition failed, or ``abort`` returned an error.
+    """
+    targets = activation_closure(graph, to_activate)
+    deadline = time.monotonic() + timeout
+    wake = threading.Condition()
+    phase: dict[str, str] = dict.fromkeys(graph.names, "configuring")
+    futures: dict[str, tuple[str, Future[bool]]] = {}
+    reached: dict[str, float] = {}
+
+    def notify(_f: Any) -> None:
+        with wake:
+            wake.notify_all()
+
+    def submit(name: str, label: str) -> None:
+        remaining = max(0.05, deadline - time.monotonic())
+        fut = driver.transition(name, label, timeout=remaining)
+        futures[name] = (label, fut)
+        fut.add_done_callback(notify)
+
+    for name in graph.order():
+        submit(name, "configure")
+    while True:
+        for name, (label, fut) in list(futures.items()):
+            if not fut.done():
+                continue
+            del futures[name]
+            try:
+                ok = fut.result()
+            except Exception as exc:
+                raise LaunchError(
+                    f"component {name!r} failed to {label}: {exc}", path=f"components.{name}"
+                ) from exc
+            if not ok:
+                raise LaunchError(
+                    f"component {name!r} failed to {label} (state: {driver.state(name)})",
+                    path=f"components.{name}",
+                    hint="see the component's log for the reason",
+                )
+            if label == "configure":
+                phase[name] = "inactive"
+                if name not in targets:
+                    reached[name] = time.monotonic()
+            else:
+                phase[name] = "active"
+                reached[name] = time.monotonic()
+                if on_active is not None:
+                    on_active(name)
+        active = {n for n, p in phase.items() if p == "active"}
+        for name in graph.order():
+            if (
+                name in targets
+                and phase[name] == "inactive"
+                and graph.ready_to_activate(name, active)
+            ):
+                phase[name] = "activating"
+                submit(name, "activate")
+        if len(reached) == len(graph.names):
+            return reached
+        if abort is not None:
+            err = abort()
+            if err is not None:
+                raise err
+        now = time.monotonic()
+        if now >= deadline:
+            raise _timeout_error(graph, driver, phase, targets, timeout)
+        with wake:
+            if not any(f.done() for _, f in futures.values()):
+                wake.wait(timeout=min(0.05, deadline - now))
+
+
+def _timeout_error(
+    graph: DependencyGraph,
+    driver: LifecycleDriver,
+    phase: dict[str, str],
+    targets: set[str],
+    timeout: float,
+) -> ActivationTimeoutError:
+    active = {n for n, p in phase.items() if p == "active"}
+    stuck = [n for n in graph.order() if phase[n] != ("active" if n in targets else "inactive")]
+    states = {n: driver.state(n) for n in stuck}
+    own_fault = [n for n in stuck if phase[n] == "configuring"
+                 or graph.ready_to_activate(n, active)]
+    # a component caught inside a transition is the clearest culprit; then one that
+    # never answered; then one merely waiting for its dependencies
+    culprit = next((n for n in own_fault if states[n] in _TRANSITION_STATES),
+                   own_fault[0] if own_fault else stuck[0])
+    state = states[culprit]
+    waiting = [n for n in stuck if n != culprit]
+    msg = (
+        f"component {culprit!r} is not ACTIVE after {timeout:g} s "
+        f"(stuck in state {state!r})"
+    )
+    if waiting:
+        msg += f"; also not ready: {', '.join(waiting)}"
+    return ActivationTimeoutError(
+        msg,
+        component=culprit,
+        state=state,
+        path=f"components.{culprit}",
+        hint="raise launch.activation_timeout, or look at why it hangs in that state",
+    )
+
+
+def take_down(driver: Any, name: str, timeout: float) -> bool:
+    """Deactivate → cleanup → shutdown one component, from whatever state it is in.
+
+    ``driver`` is a :class:`LocalDriver` or :class:`RemoteDriver` (``transition_now``).
+    """
+    deadline = time.monotonic() + timeout
+    getter = getattr(driver, "get_state_now", None)
+    state = driver.state(name)
+    if state in _TRANSITION_STATES:
+        return False  # stuck inside a callback: it cannot answer; the caller escalates
+    if getter is not None and state not in ("active", "inactive", "unconfigured", "finalized"):
+        state = getter(name, min(1.0, timeout)) or getter(name, min(1.0, timeout))
+    if state is None:
+        return False
+    steps = {
+        "active": ["deactivate", "cleanup", "shutdown"],
+        "inactive": ["cleanup", "shutdown"],
+        "unconfigured": ["shutdown"],
+        "finalized": [],
+    }.get(state, ["shutdown"])
+    for label in steps:
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            return False
+        if label == "shutdown":
+            return driver.transition_now(name, "shutdown", remaining) if getter else (
+                driver.transition_now(name, "shutdown")
+            )
+        ok = (
+            driver.transition_now(name, label, remaining)
+            if getter
+            else driver.transition_now(name, label)
+        )
+        if not ok:
+            return driver.transition_now(name, "shutdown", remaining) if getter else (
+                driver.transition_now(name, "shutdown")
+            )
+    return True
+
+
+def shut_down(
+    graph: DependencyGraph,
+    submit: Callable[[str], Future[bool]],
+    timeout: float,
+    skip: Callable[[str], bool] | None = None,
+    escalated: threading.Event | None = None,
+) -> list[str]:
+    """Take every component down in reverse dependency order within ``timeout``.
+
+    Args:
+        graph: the components.
+        submit: starts taking one component down; its future says whether it ended cleanly.
+        timeout: seconds for everything.
+        skip: components for which nothing is to be done (already gone).
+        escalated: when set, stop waiting at once.
+
+    Returns:
+        The names that did not go down cleanly in time.
+    """
+    deadline = time.monotonic() + timeout
+    done: set[str] = set()
+    failed: list[str] = []
+    running: dict[str, Future[bool]] = {}
+    wake = threading.Event()
+    for name in graph.names:
+        if skip is not None and skip(name):
+            done.add(name)
+    while len(done) < len(graph.names):
+        for name in graph.shutdown_order():
+            if name in done or name in running:
+                continue
+            if graph.ready_to_stop(name, done):
+                fut = submit(name)
+                fut.add_done_callback(lambda _f: wake.set())
+                running[name] = fut
+        for name, fut in list(running.items()):
+            if fut.done():
+                del running[name]
+                done.add(name)
+                try:
+                    ok = fut.result()
+                except Exception:
+                    ok = False
+                if not ok:
+                    failed.append(name)
+        if len(done) == len(graph.names):
+            break
+        if time.monotonic() >= deadline or (escalated is not None and escalated.is_set()):
+            failed.extend(n for n in graph.names if n not in done)
+            break
+        wake.wait(0.05)
+        wake.clear()
+    return failed

@@ -1,0 +1,192 @@
+"""Threads mode: every component is a node of the launcher process.
+
+Nodes are spun by an :class:`ExecutorPool` (one EventsExecutor per component by
+default, see docs/internals.md); lifecycle transitions are direct ``trigger_*`` calls
+through a :class:`LocalDriver` (no service round trip). An exception escaping a callback
+is counted, logged, reported to the component (``on_callback_error`` if it has one) and
+never ends the process.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import threading
+from concurrent.futures import Future
+from typing import Any
+
+from sugarcoat.errors import LaunchError, SugarcoatError
+from sugarcoat.launch.description import ComponentSpec
+from sugarcoat.launch.executors import ExecutorPool
+from sugarcoat.launch.lifecycle_driver import LocalDriver
+from sugarcoat.launch.ordering import DependencyGraph
+from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
+from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
+
+__all__ = ["ThreadsBackend"]
+
+_log = logging.getLogger("sugarcoat.launch.threads")
+
+
+class ThreadsBackend:
+    """Runs components in this process.
+
+    Args:
+        components: live nodes (built by the caller in an initialised context) and/or
+            :class:`ComponentSpec` (built here, in ``context``).
+        context: the rclpy context; None → the context of the first live node, else a new
+            one owned (initialised and shut down) by this backend.
+        namespace: namespace for components built from specs.
+        executor: :data:`sugarcoat.launch.executors.STRATEGIES` entry.
+    """
+
+    mode = "threads"
+
+    def __init__(
+        self,
+        components: list[Any],
+        context: Any = None,
+        namespace: str = "",
+        executor: str = "auto",
+        config_file: str | None = None,
+    ) -> None:
+        self._items = components
+        self._namespace = namespace
+        self._config_file = config_file
+        self._strategy = executor
+        self._owns_context = False
+        if context is None:
+            live = [c for c in components if not isinstance(c, ComponentSpec)]
+            context = live[0].context if live else None
+        if context is None:
+            import rclpy
+            from rclpy.context import Context
+            from rclpy.signals import SignalHandlerOptions
+
+            context = Context()
+            rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+            self._owns_context = True
+        self.context = context
+        self.nodes: dict[str, Any] = {}
+        self.driver = LocalDriver(workers=4)
+        self.pool = ExecutorPool(executor, context=context, on_error=self._on_error)
+        self.extra_nodes: list[Any] = []
+        self._closed = False
+
+    # --- setup ------------------------------------------------------------------------
+    def build(self) -> list[str]:
+        """Build the spec'd components; returns every component name in order."""
+        names = []
+        for item in self._items:
+            if isinstance(item, ComponentSpec):
+                if self._namespace and not item.namespace:
+                    item.namespace = self._namespace
+                if self._config_file and not item.config_file:
+                    item.config_file = self._config_file
+                try:
+                    node = item.build(context=self.context)
+                except SugarcoatError:
+                    raise
+                except Exception as exc:
+                    raise LaunchError(
+                        f"cannot build component {item.name!r}: {type(exc).__name__}: {exc}",
+                        path=f"components.{item.name}",
+                    ) from exc
+                name = item.name
+            else:
+                node = item
+                name = node.get_name()
+            self.nodes[name] = node
+            self.driver.add(name, node)
+            names.append(name)
+        return names
+
+    def add_node(self, node: Any) -> None:
+        """Spin an extra node (the Monitor) alongside the components."""
+        self.extra_nodes.append(node)
+        self.pool.add(node)
+
+    def _on_error(self, name: str, exc: BaseException) -> None:
+        node = self.nodes.get(name)
+        hook = getattr(node, "on_callback_error", None)
+        if callable(hook):
+            hook(exc)
+        else:
+            status = getattr(node, "health_status", None)
+            if status is not None and hasattr(status, "set_fail_component"):
+                status.set_fail_component(component_names=[name])
+
+    # --- lifecycle ----------------------------------------------------------------------
+    def start(self, graph: DependencyGraph, to_activate: list[str], timeout: float,
+              abort: Any = None) -> dict[str, float]:
+        """Spin every node, then configure/activate in order."""
+        for name in graph.names:
+            self.pool.add(self.nodes[name], name)
+        return bring_up(graph, self.driver, to_activate, timeout, abort=abort)
+
+    def stop(self, graph: DependencyGraph, grace: float,
+             escalated: threading.Event | None = None) -> list[str]:
+        """Take the components down in reverse order, stop spinning, destroy the nodes."""
+        if self._closed:
+            return []
+        unclean: list[str] = []
+        if escalated is None or not escalated.is_set():
+            unclean = shut_down(
+                graph,
+                lambda n: self.driver._pool.submit(take_down, self.driver, n, grace),
+                grace,
+                escalated=escalated,
+            )
+        self.close()
+        return unclean
+
+    def close(self) -> None:
+        """Join the executor threads, destroy nodes, shut down an owned context."""
+        if self._closed:
+            return
+        self._closed = True
+        joined = self.pool.stop(timeout=2.0)
+        self.driver.close()
+        if joined:
+            for node in list(self.nodes.values()) + self.extra_nodes:
+                try:
+                    node.destroy_node()
+                except Exception:  # noqa: S110 - already destroyed
+                    pass
+        if self._owns_context:
+            self.context.try_shutdown()
+
+    def request(self, name: str, kind: str) -> Future[bool]:
+        """start | stop | restart one component (lifecycle transitions)."""
+        def run() -> bool:
+            state = self.driver.state(name)
+            if kind == "stop":
+                return state != "active" or self.driver.transition_now(name, "deactivate")
+            if kind == "restart" and state == "active":
+                if not self.driver.transition_now(name, "deactivate"):
+                    return False
+                state = "inactive"
+            if state == "unconfigured" and not self.driver.transition_now(name, "configure"):
+                return False
+            return self.driver.state(name) == "active" or self.driver.transition_now(
+                name, "activate")
+
+        return self.driver._pool.submit(run)
+
+    # --- status ---------------------------------------------------------------------------
+    def status(self) -> dict[str, ComponentInfo]:
+        """One row per component."""
+        out = {}
+        for name, node in self.nodes.items():
+            status = getattr(node, "health_status", None)
+            value = getattr(status, "value", None)
+            health = HEALTH_NAMES.get(int(value), "unknown") if value is not None else "unknown"
+            out[name] = ComponentInfo(
+                name=name,
+                lifecycle_state=self.driver.state(name) if not self._closed else "down",
+                health=health,
+                pid=os.getpid(),
+                mode="threads",
+                errors=self.pool.errors.get(name, 0),
+            )
+        return out

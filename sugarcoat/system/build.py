@@ -1,0 +1,366 @@
+"""From a validated system model to the objects the Python API makes.
+
+:func:`make_plan` resolves what will run — activation waves in ``depends_on`` order, the
+processes or threads, and which owner runs each event — without touching ROS (it backs
+``sugar run --dry-run``). :func:`build_launcher` turns the same model into
+:class:`~sugarcoat.io.Topic` objects, :class:`~sugarcoat.launch.description.ComponentSpec`
+descriptions, :class:`~sugarcoat.core.Event` and :class:`~sugarcoat.core.Action` objects
+and a configured :class:`~sugarcoat.launch.Launcher`, exactly the calls a Python user
+would make, so a system behaves the same written either way.
+
+Event ownership follows the seed: an event whose actions are all methods of one component
+is hosted by that component (its EventWatcher watches the topics and calls the methods
+in-process, in both modes); every other event runs in the Monitor, which reaches component
+methods over ExecuteMethod and lifecycle requests through the Launcher's internal queue.
+
+Only this module of :mod:`sugarcoat.system` imports the runtime (lazily, in
+:func:`build_launcher`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from sugarcoat.errors import SystemFileError
+from sugarcoat.system.conditions import to_text, topics_of
+from sugarcoat.system.model import ActionSpec, ComponentSpec, EventSpec, SystemFile, TopicSpec
+
+__all__ = [
+    "ComponentPlan",
+    "EventPlan",
+    "Plan",
+    "make_plan",
+    "select_components",
+    "build_launcher",
+    "BuiltSystem",
+]
+
+MONITOR = "monitor"
+
+
+@attrs.define
+class ComponentPlan:
+    """One component as it will run."""
+
+    name: str
+    type: str
+    depends_on: list[str]
+    inputs: list[str]
+    outputs: list[str]
+    hosted_events: list[str]
+
+
+@attrs.define
+class EventPlan:
+    """One event and who runs it."""
+
+    name: str
+    when: str
+    owner: str
+    actions: list[str]
+    topics: list[str]
+
+
+@attrs.define
+class Plan:
+    """What ``sugar run`` will do, resolved without starting ROS."""
+
+    system: str
+    mode: str
+    namespace: str
+    activation_timeout: float
+    waves: list[list[str]]
+    components: list[ComponentPlan]
+    events: list[EventPlan]
+    skipped_events: list[str]
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-friendly view."""
+        return attrs.asdict(self)
+
+
+def select_components(model: SystemFile, only: Iterable[str] | None) -> list[str]:
+    """The components to start: ``only`` and everything they depend on, in file order.
+
+    Raises:
+        SystemFileError: a name in ``only`` is not a component.
+    """
+    names = list(model.components)
+    if not only:
+        return names
+    wanted = [n.strip() for n in only if n.strip()]
+    unknown = [n for n in wanted if n not in model.components]
+    if unknown:
+        raise SystemFileError(
+            f"--only names unknown components: {', '.join(unknown)}",
+            expected=names, got=unknown, hint="use component names of the system file",
+        )
+    keep: set[str] = set()
+    stack = list(wanted)
+    while stack:
+        name = stack.pop()
+        if name in keep:
+            continue
+        keep.add(name)
+        stack.extend(model.components[name].depends_on)
+    return [n for n in names if n in keep]
+
+
+def _waves(model: SystemFile, names: list[str]) -> list[list[str]]:
+    """Activation waves: each wave depends only on earlier ones (Kahn, file order kept)."""
+    remaining = {n: set(model.components[n].depends_on) & set(names) for n in names}
+    waves: list[list[str]] = []
+    done: set[str] = set()
+    while remaining:
+        wave = [n for n in names if n in remaining and remaining[n] <= done]
+        if not wave:  # validation rejects cycles; be safe anyway
+            raise SystemFileError("depends_on forms a cycle", got=sorted(remaining))
+        waves.append(wave)
+        done.update(wave)
+        for n in wave:
+            del remaining[n]
+    return waves
+
+
+def _action_components(action: ActionSpec) -> set[str]:
+    return {action.component} if action.component else set()
+
+
+def event_owner(event: EventSpec) -> str:
+    """The component that hosts ``event``, or ``"monitor"``."""
+    owners = {a.component for a in event.do if a.is_component_method}
+    if len(owners) == 1 and all(a.is_component_method for a in event.do):
+        return str(owners.pop())
+    return MONITOR
+
+
+def _topic_label(t: TopicSpec) -> str:
+    return t.key or t.name
+
+
+def make_plan(model: SystemFile, mode: str | None = None,
+              only: Iterable[str] | None = None) -> Plan:
+    """Resolve the run plan of ``model`` (no ROS).
+
+    Args:
+        model: a validated system.
+        mode: ``threads`` | ``processes``; default the file's ``launch.mode``.
+        only: start only these components (and their dependencies).
+    """
+    names = select_components(model, only)
+    kept = set(names)
+    events: list[EventPlan] = []
+    skipped: list[str] = []
+    hosted: dict[str, list[str]] = {n: [] for n in names}
+    for ev_name, ev in model.events.items():
+        touched = set().union(*(_action_components(a) for a in ev.do)) if ev.do else set()
+        if not touched <= kept:
+            skipped.append(ev_name)
+            continue
+        owner = event_owner(ev)
+        if owner != MONITOR:
+            hosted[owner].append(ev_name)
+        events.append(EventPlan(
+            name=ev_name, when=to_text(ev.when), owner=owner,
+            actions=[a.action for a in ev.do], topics=topics_of(ev.when)))
+    components = [
+        ComponentPlan(
+            name=n, type=model.components[n].type,
+            depends_on=[d for d in model.components[n].depends_on if d in kept],
+            inputs=[_topic_label(t) for t in model.components[n].inputs],
+            outputs=[_topic_label(t) for t in model.components[n].outputs],
+            hosted_events=hosted[n])
+        for n in names
+    ]
+    return Plan(
+        system=model.name, mode=mode or model.launch.mode, namespace=model.launch.namespace,
+        activation_timeout=model.launch.activation_timeout, waves=_waves(model, names),
+        components=components, events=events, skipped_events=skipped)
+
+
+# --------------------------------------------------------------------------- runtime
+
+
+@attrs.define
+class BuiltSystem:
+    """The runtime objects of a system, ready for :meth:`Launcher.start`."""
+
+    plan: Plan
+    launcher: Any
+    topics: dict[str, Any]
+    events: dict[str, Any]
+
+
+def _qos_dict(t: TopicSpec) -> dict[str, Any] | None:
+    if t.qos is None:
+        return None
+    return {k: getattr(t.qos, k) for k in ("depth", "history", "reliability", "durability")}
+
+
+def _make_topic(t: TopicSpec) -> Any:
+    from sugarcoat.io.topic import Topic
+
+    data: dict[str, Any] = {"name": t.name, "msg_type": t.type}
+    qos = _qos_dict(t)
+    if qos is not None:
+        data["qos_profile"] = qos
+    return Topic.from_dict(data)
+
+
+def _params_for_runtime(params: Mapping[str, Any]) -> dict[str, Any]:
+    """Parameters of a system action with TopicSpecs turned into inline topic maps."""
+    out: dict[str, Any] = {}
+    for k, v in params.items():
+        if isinstance(v, TopicSpec):
+            out[k] = v.key if v.key else {"name": v.name, "type": v.type}
+        else:
+            out[k] = v
+    return out
+
+
+def _fallbacks_dict(comp: ComponentSpec, topics: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The component's fallbacks in the data form of ``ComponentFallbacks.from_dict``."""
+    if comp.fallbacks is None:
+        return None
+    out: dict[str, Any] = {}
+    for level in ("on_any_fail", "on_component_fail", "on_algorithm_fail", "on_system_fail",
+                  "on_giveup"):
+        fb = getattr(comp.fallbacks, level)
+        if fb is None:
+            continue
+        items: list[Any] = []
+        for a in fb.do:
+            if a.is_component_method:
+                items.append({"method": a.method, "kwargs": dict(a.params)}
+                             if a.params else a.method)
+            else:
+                params = _params_for_runtime(a.params)
+                topic = params.get("topic")
+                if isinstance(topic, str) and topic in topics:
+                    params["topic"] = topics[topic].to_dict()
+                if a.component and a.component != comp.name:
+                    params["component"] = a.component
+                items.append({"action": a.action, **params})
+        out[level] = {"do": items, "max_retries": fb.max_retries}
+    return out
+
+
+def _monitor_action(a: ActionSpec, topics: Mapping[str, Any]) -> Any:
+    from sugarcoat import actions
+
+    if a.is_component_method:
+        return actions.call_component_action(a.component, str(a.method), dict(a.params))
+    params = _params_for_runtime(a.params)
+    if a.component:
+        params["component"] = a.component
+    return actions.build_action(a.action, params, topics=topics)
+
+
+def _config_file(model: SystemFile, comp: ComponentSpec) -> str | None:
+    if not comp.config_file:
+        return None
+    base = Path(model.file).resolve().parent if model.file else Path.cwd()
+    return str((base / comp.config_file).resolve())
+
+
+def _trace_to(path: str) -> None:
+    """Every firing of this process (Monitor, hosted events) and of the component processes
+    it starts (through the environment) is appended to ``path`` as JSON lines."""
+    import os
+
+    from sugarcoat.core.trace import TRACE_FILE_ENV, TraceRecorder, TraceSink
+
+    path = os.path.abspath(path)
+    os.environ[TRACE_FILE_ENV] = path
+    shared = TraceRecorder.shared()
+    if shared.sink is None or getattr(shared.sink, "path", None) != path:
+        shared.sink = TraceSink(path)
+
+
+def build_launcher(model: SystemFile, *, mode: str | None = None,
+                   only: Iterable[str] | None = None, trace_file: str | None = None,
+                   launcher_kwargs: Mapping[str, Any] | None = None) -> BuiltSystem:
+    """Build the Launcher of ``model`` (imports rclpy and the runtime).
+
+    Args:
+        model: a validated system.
+        mode: ``threads`` | ``processes``; default the file's ``launch.mode``.
+        only: start only these components (and their dependencies).
+        trace_file: JSON-lines file of event firings.
+        launcher_kwargs: extra keyword arguments of :class:`Launcher` (tests, tuning).
+    """
+    from sugarcoat.core.event import Event
+    from sugarcoat.launch.description import ComponentSpec as LaunchComponent
+    from sugarcoat.launch.launcher import Launcher
+    from sugarcoat.launch.policy import RestartPolicy
+    from sugarcoat.system.conditions import to_condition
+
+    plan = make_plan(model, mode, only)
+    topics = {key: _make_topic(t) for key, t in model.topics.items()}
+    inline = {t.name: t for c in model.components.values() for t in (*c.inputs, *c.outputs)
+              if t.key is None}
+    cond_topics = dict(topics)
+
+    events: dict[str, Any] = {}
+    for ep in plan.events:
+        spec = model.events[ep.name]
+        events[ep.name] = Event(
+            to_condition(spec.when, cond_topics), on_change=spec.on_change,
+            handle_once=spec.handle_once, keep_event_delay=spec.keep_event_delay,
+            for_duration=spec.for_, name=ep.name)
+
+    restart = model.launch.restart
+    kwargs: dict[str, Any] = {
+        "namespace": model.launch.namespace,
+        "activation_timeout": model.launch.activation_timeout,
+        "restart_policy": RestartPolicy(
+            policy=restart.policy, max_restarts=restart.max_restarts, window=restart.window,
+            backoff=restart.backoff, max_backoff=restart.max_backoff),
+        "name": model.name,
+    }
+    if trace_file:
+        _trace_to(trace_file)
+    kwargs.update(launcher_kwargs or {})
+    launcher = Launcher(**kwargs)
+
+    hosted: dict[str, list[dict[str, Any]]] = {c.name: [] for c in plan.components}
+    for ep in plan.events:
+        if ep.owner == MONITOR:
+            acts = [_monitor_action(a, topics) for a in model.events[ep.name].do]
+            launcher.on(events[ep.name], acts)
+        else:
+            hosted[ep.owner].append({
+                "event": events[ep.name].to_dict(),
+                "actions": [{"method": a.method, "kwargs": dict(a.params)}
+                            for a in model.events[ep.name].do],
+            })
+
+    components = []
+    for cp in plan.components:
+        comp = model.components[cp.name]
+        desc = LaunchComponent(
+            name=cp.name,
+            component_type=comp.type,
+            config=dict(comp.config),
+            inputs=[(topics[t.key] if t.key else _make_topic(inline[t.name])).to_dict()
+                    for t in comp.inputs],
+            outputs=[(topics[t.key] if t.key else _make_topic(inline[t.name])).to_dict()
+                     for t in comp.outputs],
+            fallbacks=_fallbacks_dict(comp, topics),
+            namespace=model.launch.namespace,
+            config_file=_config_file(model, comp),
+            kwargs={"run_type": comp.run} if comp.run != "timed" else {},
+        )
+        if hosted[cp.name]:
+            desc.events = hosted[cp.name]
+        components.append(desc)
+    launcher.add_pkg(
+        components,
+        multiprocessing=plan.mode == "processes",
+        depends_on={c.name: c.depends_on for c in plan.components if c.depends_on},
+    )
+    return BuiltSystem(plan=plan, launcher=launcher, topics=topics, events=events)

@@ -1,0 +1,345 @@
+"""Reading system files: YAML and TOML to plain data, keeping the line:col of every value.
+
+YAML is composed to nodes with PyYAML's safe loader (no arbitrary tags, nothing is ever
+constructed but plain scalars, maps and lists) and walked with limits on depth and node
+count, so alias bombs and deep nesting end in a diagnostic, not a hang or a traceback.
+TOML is parsed by :mod:`tomllib`; as it keeps no positions, :mod:`sugarcoat.system.tomlpos`
+scans the text for them.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import attrs
+import yaml
+
+from sugarcoat.errors import SystemFileError
+from sugarcoat.system.diagnostics import Diagnostic, PathT, format_path
+from sugarcoat.system.tomlpos import Loc, scan_toml
+
+__all__ = [
+    "Document",
+    "Loc",
+    "UnreadableFileError",
+    "MAX_FILE_BYTES",
+    "MAX_NODES",
+    "MAX_DEPTH",
+    "load_document",
+    "parse_text",
+    "format_of",
+]
+
+MAX_FILE_BYTES = 16 * 1024 * 1024
+MAX_NODES = 500_000
+MAX_DEPTH = 64
+
+_LOADER: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_YAML_SCALARS = {
+    "tag:yaml.org,2002:str",
+    "tag:yaml.org,2002:int",
+    "tag:yaml.org,2002:float",
+    "tag:yaml.org,2002:bool",
+    "tag:yaml.org,2002:null",
+}
+_STR = "tag:yaml.org,2002:str"
+_QUOTES = ("'", '"', "|", ">")
+_MAP = "tag:yaml.org,2002:map"
+_SEQ = "tag:yaml.org,2002:seq"
+_MERGE = "tag:yaml.org,2002:merge"
+_TOML_AT = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
+_TOML_END = re.compile(r"\s*\(at end of document\)\s*$")
+
+
+class UnreadableFileError(SystemFileError):
+    """The file cannot be read at all (missing, a directory, no permission): a usage error."""
+
+
+@attrs.define
+class Document:
+    """A parsed system file: its data and where every value came from.
+
+    Attributes:
+        file: the file name used in diagnostics.
+        fmt: ``"yaml"`` or ``"toml"``.
+        data: the plain data (dicts, lists, scalars).
+        locs: key path → position of the value (a :class:`Loc`, or for YAML the node,
+            converted on demand by :meth:`loc`).
+        key_locs: key path → position of the key naming the value (same forms).
+    """
+
+    file: str
+    fmt: str
+    data: Any
+    locs: dict[PathT, Any] = attrs.field(factory=dict)
+    key_locs: dict[PathT, Any] = attrs.field(factory=dict)
+
+    def loc(self, path: PathT) -> Loc:
+        """Position of the value at ``path``, else of its nearest ancestor, else 1:1."""
+        path = tuple(path)
+        while path:
+            found = self.locs.get(path)
+            if found is not None:
+                return _as_loc(found)
+            path = path[:-1]
+        return _as_loc(self.locs.get((), Loc(1, 1)))
+
+    def key_loc(self, path: PathT) -> Loc:
+        """Position of the key of ``path`` (for unknown-key errors), else of the value."""
+        found = self.key_locs.get(tuple(path))
+        return _as_loc(found) if found is not None else self.loc(path)
+
+
+def _as_loc(found: Any) -> Loc:
+    """A Loc from a Loc or from a YAML node (YAML positions are computed on demand)."""
+    if isinstance(found, Loc):
+        return found
+    mark = found.start_mark
+    style = getattr(found, "style", None)
+    return Loc(mark.line + 1, mark.column + 1, style if style in _QUOTES else None)
+
+
+def format_of(path: str | os.PathLike[str]) -> str:
+    """``"toml"`` for ``.toml`` files, ``"yaml"`` otherwise."""
+    return "toml" if str(path).lower().endswith(".toml") else "yaml"
+
+
+def _diag(file: str, message: str, line: int = 1, col: int = 1, hint: str | None = None,
+          path: PathT = ()) -> Diagnostic:
+    return Diagnostic(message=message, file=file, line=line, col=col, hint=hint,
+                      path=format_path(path), stage="parse")
+
+
+def load_document(path: str | os.PathLike[str]) -> tuple[Document | None, list[Diagnostic]]:
+    """Read and parse a system file.
+
+    Args:
+        path: a ``.yaml``/``.yml`` or ``.toml`` file.
+
+    Returns:
+        The document (``None`` when it does not parse) and the parse diagnostics.
+
+    Raises:
+        UnreadableFileError: the file is missing, a directory or not readable.
+    """
+    name = str(path)
+    p = Path(path)
+    try:
+        if p.is_dir():
+            raise UnreadableFileError(f"{name} is a directory, not a system file", path=name)
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            return None, [_diag(name, f"file too large ({size} bytes; the limit is "
+                                      f"{MAX_FILE_BYTES} bytes)")]
+        raw = p.read_bytes()
+    except UnreadableFileError:
+        raise
+    except FileNotFoundError as exc:
+        raise UnreadableFileError(f"no such file: {name}", path=name) from exc
+    except PermissionError as exc:
+        raise UnreadableFileError(f"permission denied: {name}", path=name) from exc
+    except OSError as exc:
+        raise UnreadableFileError(f"cannot read {name}: {exc.strerror or exc}",
+                                  path=name) from exc
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        return None, [_diag(name, f"not a UTF-8 text file (byte {exc.start}: "
+                                  f"{raw[exc.start:exc.start + 1]!r})",
+                            hint="system files are UTF-8 YAML or TOML")]
+    return parse_text(text, name, format_of(name))
+
+
+def parse_text(text: str, file: str = "<string>", fmt: str = "yaml"
+               ) -> tuple[Document | None, list[Diagnostic]]:
+    """Parse system-file text.
+
+    Args:
+        text: the file's text.
+        file: the name to report in diagnostics.
+        fmt: ``"yaml"`` or ``"toml"``.
+
+    Returns:
+        The document (``None`` on a parse error) and the diagnostics.
+    """
+    if len(text.encode("utf-8", "surrogatepass")) > MAX_FILE_BYTES:
+        return None, [_diag(file, f"file too large (the limit is {MAX_FILE_BYTES} bytes)")]
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    if "\x00" in text:
+        line = text.count("\n", 0, text.index("\x00")) + 1
+        return None, [_diag(file, "binary content (a NUL byte) in a text file", line, 1)]
+    if fmt == "toml":
+        return _parse_toml(text, file)
+    return _parse_yaml(text, file)
+
+
+# --------------------------------------------------------------------------- TOML
+
+
+def _parse_toml(text: str, file: str) -> tuple[Document | None, list[Diagnostic]]:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        return None, [_toml_error(text, file, str(exc))]
+    except RecursionError:
+        return None, [_diag(file, "nesting too deep to parse")]
+    try:
+        locs, key_locs, _dups = scan_toml(text)
+    except RecursionError:
+        return None, [_diag(file, "nesting too deep to parse")]
+    locs.setdefault((), Loc(1, 1))
+    return Document(file, "toml", data, locs, key_locs), []
+
+
+def _toml_error(text: str, file: str, message: str) -> Diagnostic:
+    try:
+        _locs, _keys, dups = scan_toml(text)
+    except Exception:  # noqa: BLE001 - the scanner is best effort on broken text
+        dups = []
+    if dups:
+        path, loc, first = dups[0]
+        return _diag(file, f"duplicate key '{path[-1]}'", loc.line, loc.col,
+                     hint=f"it is already set at line {first.line}", path=path)
+    line, col = 1, 1
+    m = _TOML_AT.search(message)
+    if m:
+        line, col = int(m.group(1)), int(m.group(2))
+        message = message[: m.start()]
+    elif _TOML_END.search(message):
+        message = message[: _TOML_END.search(message).start()] + " (at end of file)"
+        line = text.count("\n") + 1
+    return _diag(file, f"invalid TOML: {message}", line, col)
+
+
+# --------------------------------------------------------------------------- YAML
+
+
+class _Walker:
+    """Turns a composed YAML node graph into plain data, recording positions."""
+
+    def __init__(self, file: str) -> None:
+        self.file = file
+        self.locs: dict[PathT, Loc] = {}
+        self.key_locs: dict[PathT, Loc] = {}
+        self.diags: list[Diagnostic] = []
+        self.count = 0
+        self._constructor = yaml.SafeLoader("")
+
+    @staticmethod
+    def loc_of(node: yaml.Node) -> Loc:
+        mark = node.start_mark
+        style = getattr(node, "style", None)
+        return Loc(mark.line + 1, mark.column + 1, style if style in _QUOTES else None)
+
+    def error(self, node: yaml.Node, message: str, path: PathT, hint: str | None = None) -> None:
+        loc = self.loc_of(node)
+        self.diags.append(_diag(self.file, message, loc.line, loc.col, hint, path))
+
+    def walk(self, node: yaml.Node, path: PathT, depth: int = 0) -> Any:
+        self.count += 1
+        if self.count > MAX_NODES:
+            raise _TooBig(f"more than {MAX_NODES} values (an alias bomb?)")
+        if depth > MAX_DEPTH:
+            raise _TooBig(f"nesting deeper than {MAX_DEPTH} levels (a recursive alias?)")
+        self.locs[path] = node
+        if isinstance(node, yaml.ScalarNode):
+            return self.scalar(node, path)
+        if isinstance(node, yaml.SequenceNode):
+            if node.tag != _SEQ:
+                self.error(node, f"unsupported YAML tag '{node.tag}'", path,
+                           "only plain maps, lists and scalars are allowed")
+            return [self.walk(item, path + (i,), depth + 1) for i, item in enumerate(node.value)]
+        if isinstance(node, yaml.MappingNode):
+            if node.tag != _MAP:
+                self.error(node, f"unsupported YAML tag '{node.tag}'", path,
+                           "only plain maps, lists and scalars are allowed")
+            return self.mapping(node, path, depth)
+        self.error(node, "unsupported YAML node", path)
+        return None
+
+    def scalar(self, node: yaml.ScalarNode, path: PathT) -> Any:
+        if node.tag == _STR:
+            return node.value
+        if node.tag not in _YAML_SCALARS:
+            self.error(node, f"unsupported YAML tag '{node.tag}'", path,
+                       "only strings, numbers, booleans and null are allowed")
+            return node.value
+        try:
+            return self._constructor.construct_object(node, deep=False)
+        except (yaml.YAMLError, ValueError) as exc:
+            self.error(node, f"invalid scalar: {exc}", path)
+            return node.value
+
+    def mapping(self, node: yaml.MappingNode, path: PathT, depth: int) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        merges: list[yaml.Node] = []
+        seen: dict[str, yaml.Node] = {}
+        explicit: list[tuple[str, yaml.Node, yaml.Node]] = []
+        for key_node, value_node in node.value:
+            if key_node.tag == _MERGE:
+                merges.append(value_node)
+                continue
+            if not isinstance(key_node, yaml.ScalarNode):
+                self.error(key_node, "a key must be a plain string", path)
+                continue
+            key = str(key_node.value)
+            if key in seen:
+                kloc = self.loc_of(key_node)
+                self.diags.append(_diag(self.file, f"duplicate key '{key}'", kloc.line,
+                                        kloc.col, f"it is already set at line "
+                                        f"{self.loc_of(seen[key]).line}", path + (key,)))
+                continue
+            seen[key] = key_node
+            explicit.append((key, key_node, value_node))
+        for merge in merges:
+            sources = merge.value if isinstance(merge, yaml.SequenceNode) else [merge]
+            for src in sources:
+                if not isinstance(src, yaml.MappingNode):
+                    self.error(src, "a merge key (<<) needs a map or a list of maps", path)
+                    continue
+                merged = self.mapping(src, path, depth + 1)
+                for k, v in merged.items():
+                    out.setdefault(k, v)
+        for key, key_node, value_node in explicit:
+            sub = path + (key,)
+            self.key_locs[sub] = key_node
+            out[key] = self.walk(value_node, sub, depth + 1)
+        return out
+
+
+class _TooBig(Exception):
+    pass
+
+
+def _parse_yaml(text: str, file: str) -> tuple[Document | None, list[Diagnostic]]:
+    try:
+        loader = _LOADER(text)
+        try:
+            node = loader.get_single_node()
+        finally:
+            loader.dispose()
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
+        problem = exc.problem or exc.context or "invalid YAML"
+        ctx = f" ({exc.context})" if exc.context and exc.problem else ""
+        return None, [_diag(file, f"invalid YAML: {problem}{ctx}", line, col)]
+    except yaml.YAMLError as exc:
+        return None, [_diag(file, f"invalid YAML: {exc}")]
+    except RecursionError:
+        return None, [_diag(file, "nesting too deep to parse")]
+    if node is None:
+        return Document(file, "yaml", None, {(): Loc(1, 1)}), []
+    walker = _Walker(file)
+    try:
+        data = walker.walk(node, ())
+    except _TooBig as exc:
+        return None, [_diag(file, str(exc))]
+    except RecursionError:
+        return None, [_diag(file, "nesting too deep to parse")]
+    return Document(file, "yaml", data, walker.locs, walker.key_locs), walker.diags

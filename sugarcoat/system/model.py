@@ -1,0 +1,315 @@
+"""The typed model of a system file (version 1).
+
+The loader fills these attrs classes after validation; every node keeps its source
+location (``loc``, excluded from equality so the same system read from YAML and from TOML
+gives equal models). The JSON Schema (:func:`sugarcoat.system.schema.system_schema`) is
+generated from these classes: each field's metadata carries its description, its key in
+the file (``key``), constraints and, for unions, an explicit schema fragment.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import attrs
+
+from sugarcoat.system.conditions import ConditionNode
+from sugarcoat.system.tomlpos import Loc
+
+__all__ = [
+    "IDENT",
+    "TOPIC_NAME",
+    "NAMESPACE",
+    "SUPPORTED_VERSIONS",
+    "ParamSpec",
+    "BUILTIN_ACTIONS",
+    "COMPONENT_BUILTIN_ACTIONS",
+    "FALLBACK_KEYS",
+    "QoSSpec",
+    "TopicSpec",
+    "RestartSpec",
+    "LaunchSpec",
+    "ActionSpec",
+    "FallbackSpec",
+    "FallbacksSpec",
+    "ComponentSpec",
+    "EventSpec",
+    "SystemFile",
+    "field",
+]
+
+IDENT = r"^[A-Za-z][A-Za-z0-9_]*$"
+TOPIC_NAME = r"^~?/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$"
+# Unambiguous (no nested quantifiers): linear time on any input, no ReDoS.
+NAMESPACE = r"^(/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*/?|/?)$"
+ACTION_NAME = r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$"
+SUPPORTED_VERSIONS = (1,)
+FALLBACK_KEYS = ("on_any_fail", "on_component_fail", "on_algorithm_fail", "on_system_fail",
+                 "on_giveup")
+COMPONENT_BUILTIN_ACTIONS = ("start", "stop", "restart", "reconfigure", "set_param",
+                             "set_params")
+RUN_TYPES = ("timed", "event", "server", "action_server")
+
+
+def field(doc: str, *, key: str | None = None, schema: dict[str, Any] | None = None,
+          internal: bool = False, **kw: Any) -> Any:
+    """An attrs field with schema metadata.
+
+    Args:
+        doc: the description shown by editors.
+        key: the key in the file when it differs from the attribute name.
+        schema: extra JSON Schema keywords (constraints, or a full fragment for unions).
+        internal: not part of the file format (e.g. the source location).
+        **kw: passed on to :func:`attrs.field` (``default``, ``factory``...).
+    """
+    meta = {"doc": doc, "key": key, "schema": schema or {}, "internal": internal}
+    return attrs.field(metadata=meta, **kw)
+
+
+def _loc() -> Any:
+    return field("source location", internal=True, default=None, eq=False, repr=False)
+
+
+@attrs.define(frozen=True)
+class ParamSpec:
+    """One parameter of a built-in action: its key, JSON Schema, and whether it is required."""
+
+    name: str
+    schema: dict[str, Any]
+    doc: str
+    required: bool = False
+
+
+_TOPIC_REF: dict[str, Any] = {
+    "if": {"type": "object"},
+    "then": {"$ref": "#/$defs/TopicSpec"},
+    "else": {"type": "string", "pattern": IDENT},
+}
+_COMP = ParamSpec("component", {"type": "string", "pattern": IDENT},
+                  "the component (default in a fallback: the component itself)")
+
+BUILTIN_ACTIONS: dict[str, tuple[str, tuple[ParamSpec, ...]]] = {
+    "start": ("Activate a component.", (_COMP,)),
+    "stop": ("Deactivate a component.", (_COMP,)),
+    "restart": ("Deactivate then activate a component.", (
+        _COMP, ParamSpec("wait_time", {"type": "number", "minimum": 0},
+                         "seconds to wait between stop and start"))),
+    "reconfigure": ("Reconfigure a component from a map or a file.", (
+        _COMP,
+        ParamSpec("config", {"type": "object"}, "configuration keys to set"),
+        ParamSpec("config_file", {"type": "string"}, "a configuration file"),
+        ParamSpec("keep_alive", {"type": "boolean"}, "reconfigure without deactivating"))),
+    "set_param": ("Set one configuration parameter of a component.", (
+        _COMP,
+        ParamSpec("name", {"type": "string"}, "the parameter's name", True),
+        ParamSpec("value", {}, "its new value", True),
+        ParamSpec("keep_alive", {"type": "boolean"}, "set it without deactivating"))),
+    "set_params": ("Set several configuration parameters of a component.", (
+        _COMP,
+        ParamSpec("params", {"type": "object"}, "map of parameter name to value", True),
+        ParamSpec("keep_alive", {"type": "boolean"}, "set them without deactivating"))),
+    "publish_message": ("Publish a message on a topic (once, or at a rate).", (
+        ParamSpec("topic", _TOPIC_REF, "a topic key or an inline topic", True),
+        ParamSpec("msg", {"type": "object"}, "the message's fields", True),
+        ParamSpec("rate", {"type": "number", "exclusiveMinimum": 0}, "publish at this rate (Hz)"),
+        ParamSpec("duration", {"type": "number", "exclusiveMinimum": 0},
+                  "keep publishing for this long (s)"))),
+    "call_service": ("Call a ROS service.", (
+        ParamSpec("service", {"type": "string", "minLength": 1}, "the service name", True),
+        ParamSpec("type", {"type": "string", "minLength": 1},
+                  "the service type, e.g. std_srvs/srv/Trigger", True),
+        ParamSpec("request", {"type": "object"}, "the request's fields"))),
+    "send_goal": ("Send a goal to a ROS action server.", (
+        ParamSpec("server", {"type": "string", "minLength": 1}, "the action server name", True),
+        ParamSpec("type", {"type": "string", "minLength": 1}, "the action type", True),
+        ParamSpec("goal", {"type": "object"}, "the goal's fields"))),
+    "log": ("Write a log line.", (
+        ParamSpec("msg", {"type": "string"}, "the text; ${topic.field} is filled in", True),
+        ParamSpec("level", {"enum": ["debug", "info", "warn", "error"], "default": "info"},
+                  "the log level"))),
+}
+
+
+@attrs.define(kw_only=True)
+class QoSSpec:
+    """Quality of service of a topic."""
+
+    depth: int = field("queue depth", default=10, schema={"type": "integer", "minimum": 0})
+    history: str = field("history policy", default="keep_last",
+                         schema={"enum": ["keep_last", "keep_all"]})
+    reliability: str = field("reliability policy", default="reliable",
+                             schema={"enum": ["reliable", "best_effort"]})
+    durability: str = field("durability policy", default="volatile",
+                            schema={"enum": ["volatile", "transient_local"]})
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class TopicSpec:
+    """A topic: its ROS name, message type and QoS."""
+
+    name: str = field("the ROS topic name, e.g. /battery_level",
+                      schema={"type": "string", "pattern": TOPIC_NAME})
+    type: str = field("a supported type name (Float32, Twist...) or a full ROS interface "
+                      "name such as std_msgs/msg/Float32", schema={"type": "string",
+                                                                   "minLength": 1})
+    qos: QoSSpec | None = field("quality of service", default=None)
+    key: str | None = field("the topic key (None for an inline topic)", internal=True,
+                            default=None)
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class RestartSpec:
+    """What happens when a component process dies (processes mode)."""
+
+    policy: str = field("restart policy", default="on-failure",
+                        schema={"enum": ["never", "on-failure", "always"]})
+    max_restarts: int = field("restarts allowed in `window` seconds before giving up",
+                              default=3, schema={"type": "integer", "minimum": 0})
+    window: float = field("the window of max_restarts (s)", default=60.0,
+                          schema={"type": "number", "exclusiveMinimum": 0})
+    backoff: float = field("first delay before a restart (s), doubled each time", default=0.5,
+                           schema={"type": "number", "minimum": 0})
+    max_backoff: float = field("longest delay before a restart (s)", default=8.0,
+                               schema={"type": "number", "minimum": 0})
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class LaunchSpec:
+    """How the system runs."""
+
+    mode: str = field("run every component in one process (threads) or one process each",
+                      default="threads", schema={"enum": ["threads", "processes"]})
+    namespace: str = field("ROS namespace of every node", default="",
+                           schema={"type": "string",
+                                   "pattern": NAMESPACE})
+    activation_timeout: float = field("seconds until every component is ACTIVE", default=10.0,
+                                      schema={"type": "number", "exclusiveMinimum": 0})
+    restart: RestartSpec = field("restart policy of component processes",
+                                 factory=RestartSpec)
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class ActionSpec:
+    """One action: ``component.method`` (with ``args``) or a system action with parameters.
+
+    Attributes:
+        action: the name as written: ``driver.halt``, ``log``, ``restart``...
+        component: the component the action acts on (``driver`` of ``driver.halt``, the
+            ``component`` parameter, or the owner of a fallback), if any.
+        method: the component method for component actions, else ``None``.
+        params: every other key (``args`` for a component method).
+    """
+
+    action: str = field("the action: component.method, a built-in action or a plugin action",
+                        schema={"type": "string", "pattern": ACTION_NAME})
+    component: str | None = field("the component acted on", internal=True, default=None)
+    method: str | None = field("the component method", internal=True, default=None)
+    params: dict[str, Any] = field("the action's parameters", internal=True, factory=dict)
+    loc: Loc | None = _loc()
+
+    @property
+    def is_component_method(self) -> bool:
+        """True for ``component.method`` actions."""
+        return self.method is not None
+
+
+_DO_DOC = "one action or a list of actions, run in order"
+
+
+@attrs.define(kw_only=True)
+class FallbackSpec:
+    """Actions to try when a component reports a failure."""
+
+    do: list[ActionSpec] = field(_DO_DOC, schema={"$ref": "#/$defs/Do"})
+    max_retries: int | None = field("tries of each action before the next (none: forever)",
+                                    default=None,
+                                    schema={"type": ["integer", "null"], "minimum": 0})
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class FallbacksSpec:
+    """A component's fallbacks, by failure level."""
+
+    on_any_fail: FallbackSpec | None = field("on any failure", default=None)
+    on_component_fail: FallbackSpec | None = field("when the component fails", default=None)
+    on_algorithm_fail: FallbackSpec | None = field("when an algorithm fails", default=None)
+    on_system_fail: FallbackSpec | None = field("when the system (an input...) fails",
+                                                default=None)
+    on_giveup: FallbackSpec | None = field("when every other fallback gave up", default=None)
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class ComponentSpec:
+    """A component: a BaseComponent class, its topics, configuration and fallbacks."""
+
+    type: str = field("an entry point in group sugarcoat.components or package.module:Class",
+                      schema={"type": "string", "minLength": 1})
+    inputs: list[TopicSpec] = field("topic keys (or inline topics) the component reads",
+                                    factory=list,
+                                    schema={"type": "array", "items": _TOPIC_REF})
+    outputs: list[TopicSpec] = field("topic keys (or inline topics) the component writes",
+                                     factory=list,
+                                     schema={"type": "array", "items": _TOPIC_REF})
+    config: dict[str, Any] = field("the component's configuration (checked against its "
+                                   "config class)", factory=dict, schema={"type": "object"})
+    config_file: str | None = field("YAML/TOML/JSON configuration file, relative to the "
+                                    "system file; `config` wins", default=None,
+                                    schema={"type": "string", "minLength": 1})
+    depends_on: list[str] = field("components that must be ACTIVE before this one",
+                                  factory=list,
+                                  schema={"type": "array", "uniqueItems": True,
+                                          "items": {"type": "string", "pattern": IDENT}})
+    fallbacks: FallbacksSpec | None = field("failure recovery", default=None)
+    run: str = field("run type", default="timed", schema={"enum": list(RUN_TYPES)})
+    name: str = field("the component (ROS node) name", internal=True, default="")
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class EventSpec:
+    """An event: a condition on topic data and the actions it fires."""
+
+    when: ConditionNode = field("a condition: a string in the condition grammar or the "
+                                "structured form", schema={"$ref": "#/$defs/Condition"})
+    do: list[ActionSpec] = field(_DO_DOC, schema={"$ref": "#/$defs/Do"})
+    on_change: bool = field("fire only when the condition goes from false to true",
+                            default=False, schema={"type": "boolean"})
+    handle_once: bool = field("fire at most once in the system's life", default=False,
+                              schema={"type": "boolean"})
+    keep_event_delay: float = field("seconds after a firing during which it does not fire",
+                                    default=0.0, schema={"type": "number", "minimum": 0})
+    for_: float = field("seconds the condition must stay true before firing", key="for",
+                        default=0.0, schema={"type": "number", "minimum": 0})
+    name: str = field("the event's name", internal=True, default="")
+    source: Any = field("the condition as written", internal=True, default=None)
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class SystemFile:
+    """A whole system: topics, components, events, and how it runs."""
+
+    version: int = field("format version", schema={"type": "integer",
+                                                   "enum": list(SUPPORTED_VERSIONS)})
+    name: str = field("the system's name", schema={"type": "string", "pattern": IDENT})
+    components: dict[str, ComponentSpec] = field("component name (its ROS node name) to "
+                                                 "component", schema={"minProperties": 1})
+    launch: LaunchSpec = field("how the system runs", factory=LaunchSpec)
+    topics: dict[str, TopicSpec] = field("topic key to topic", factory=dict)
+    events: dict[str, EventSpec] = field("event name to event", factory=dict)
+    file: str = field("the file it was read from", internal=True, default="", eq=False)
+    loc: Loc | None = _loc()
+
+    def all_topics(self) -> list[TopicSpec]:
+        """Declared topics, then inline ones (deduplicated by ROS name), in file order."""
+        seen: dict[str, TopicSpec] = {t.name: t for t in self.topics.values()}
+        for comp in self.components.values():
+            for t in [*comp.inputs, *comp.outputs]:
+                seen.setdefault(t.name, t)
+        return list(seen.values())

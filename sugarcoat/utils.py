@@ -1,0 +1,202 @@
+"""Decorators that register component methods as actions and fallbacks.
+
+Registration is explicit: the decorator sets ``__sugarcoat_action__`` (an :class:`ActionSpec`)
+on the wrapper, and :class:`~sugarcoat.core.component.BaseComponent` collects them in
+``__init_subclass__``. No source text is read; ``functools.wraps`` keeps names, docstrings and
+signatures for introspection.
+
+Rules (checked by the decorators):
+
+* the return annotation must be ``bool`` or ``None`` (or ``bool | None``), checked at
+  decoration: a missing or other annotation raises :class:`~sugarcoat.errors.ComponentError`;
+* the method must be called on a ``LifecycleNode`` (a ``BaseComponent``);
+* ``@component_action(active=True)``: the component must be ``active`` when called, else
+  :class:`~sugarcoat.errors.LifecycleError` is **raised** (over ExecuteMethod this becomes
+  ``success=False`` with the reason);
+* ``@component_fallback``: rclpy must be running and the component at least ``inactive``
+  (configured), else LifecycleError is raised.
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+from collections.abc import Callable
+from typing import Any, Literal, TypeVar
+
+import attrs
+
+from sugarcoat.errors import ComponentError, LifecycleError
+
+__all__ = [
+    "ActionSpec",
+    "component_action",
+    "component_fallback",
+    "action_handler",
+    "get_action_spec",
+    "ACTION_ATTR",
+]
+
+ACTION_ATTR = "__sugarcoat_action__"
+F = TypeVar("F", bound=Callable[..., Any])
+
+_OK_RETURNS = {
+    "bool", "None", "bool | None", "None | bool", "Optional[bool]", "typing.Optional[bool]"
+}
+
+
+@attrs.frozen
+class ActionSpec:
+    """What a decorated method declares.
+
+    Attributes:
+        name: the method name (the action's name in system files and ExecuteMethod).
+        kind: ``action`` or ``fallback``.
+        description: optional OpenAI-style tool description dict.
+        active: the component must be active for the call.
+        signature: the method's signature (with ``self``).
+    """
+
+    name: str
+    kind: Literal["action", "fallback"]
+    description: dict[str, Any] | None
+    active: bool
+    signature: inspect.Signature = attrs.field(eq=False)
+
+    def parameters(self) -> list[inspect.Parameter]:
+        """The call parameters, without ``self``."""
+        return list(self.signature.parameters.values())[1:]
+
+
+def _check_return(func: Callable[..., Any]) -> None:
+    ann = inspect.signature(func).return_annotation
+    ok = ann is bool or ann is None or ann is type(None)
+    if not ok and isinstance(ann, str):
+        ok = ann.replace(" ", "").strip("'\"") in {s.replace(" ", "") for s in _OK_RETURNS}
+    if not ok and ann is not inspect.Signature.empty:
+        import typing
+
+        args = set(typing.get_args(ann))
+        ok = bool(args) and args <= {bool, type(None)}
+    if not ok:
+        got = "no annotation" if ann is inspect.Signature.empty else repr(ann)
+        raise ComponentError(
+            f"{func.__qualname__} must be annotated to return bool or None",
+            path=func.__qualname__,
+            expected="-> bool or -> None",
+            got=got,
+            hint="add a return annotation, e.g. `def halt(self) -> bool:`",
+        )
+
+
+def _state_of(node: Any) -> str:
+    from rclpy.lifecycle import LifecycleNode
+
+    if not isinstance(node, LifecycleNode):
+        raise ComponentError(
+            "component actions can only be called on a lifecycle node",
+            expected="a BaseComponent instance",
+            got=type(node).__name__,
+        )
+    label = getattr(node, "lifecycle_state", None)
+    if isinstance(label, str):
+        return label
+    return str(node._state_machine.current_state[1])
+
+
+def _decorate(
+    func: Callable[..., Any],
+    kind: Literal["action", "fallback"],
+    description: dict[str, Any] | None,
+    active: bool,
+) -> Callable[..., Any]:
+    if not callable(func):
+        raise ComponentError(f"@component_{kind} must decorate a method", got=func)
+    _check_return(func)
+    name = func.__name__
+
+    @functools.wraps(func)
+    def wrapper(self: Any, *args: Any, **kwargs: Any) -> Any:
+        state = _state_of(self)
+        if kind == "action" and active and state != "active":
+            raise LifecycleError(
+                f"action {name!r} needs the component active",
+                path=f"{getattr(self, 'get_name', lambda: '?')()}.{name}",
+                expected="active",
+                got=state,
+            )
+        if kind == "fallback":
+            ctx = getattr(self, "context", None)
+            if ctx is not None and not ctx.ok():
+                raise LifecycleError(f"fallback {name!r}: rclpy is not running")
+            if state not in ("inactive", "active"):
+                raise LifecycleError(
+                    f"fallback {name!r} needs the component configured",
+                    expected="inactive or active",
+                    got=state,
+                )
+        return func(self, *args, **kwargs)
+
+    spec = ActionSpec(
+        name=name,
+        kind=kind,
+        description=description,
+        active=active,
+        signature=inspect.signature(func),
+    )
+    setattr(wrapper, ACTION_ATTR, spec)
+    return wrapper
+
+
+def component_action(
+    func: F | None = None,
+    *,
+    description: dict[str, Any] | None = None,
+    active: bool = False,
+) -> Any:
+    """Register a method as a component action (bare or with arguments).
+
+    Args:
+        func: the method (when used bare, ``@component_action``).
+        description: an OpenAI-compatible tool description dict.
+        active: require the component to be active at call time (else LifecycleError).
+    """
+    if func is not None:
+        return _decorate(func, "action", description, active)
+    return lambda f: _decorate(f, "action", description, active)
+
+
+def component_fallback(
+    func: F | None = None, *, description: dict[str, Any] | None = None
+) -> Any:
+    """Register a method as a fallback: callable when the component is inactive or active."""
+    if func is not None:
+        return _decorate(func, "fallback", description, False)
+    return lambda f: _decorate(f, "fallback", description, False)
+
+
+def action_handler(func: F) -> F:
+    """Mark a function returning launch-level entities (a list/tuple of them or one, or None).
+
+    ``launch`` is not available from PyPI, so the result is checked structurally: a bool or
+    a number is refused (it is a component action's result, not entities).
+    """
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        result = func(*args, **kwargs)
+        if isinstance(result, bool | int | float | str):
+            raise ComponentError(
+                f"{func.__qualname__} must return launch entities",
+                expected="entity, list of entities or None",
+                got=result,
+            )
+        return result
+
+    wrapper.__sugarcoat_action_handler__ = True  # type: ignore[attr-defined]
+    return wrapper  # type: ignore[return-value]
+
+
+def get_action_spec(obj: Any) -> ActionSpec | None:
+    """The ActionSpec of a decorated function or bound method, or None."""
+    return getattr(getattr(obj, "__func__", obj), ACTION_ATTR, None)

@@ -1,0 +1,86 @@
+"""Traces: ring buffer, JSON-lines sink, thread safety, JSON conversion (pure)."""
+
+from __future__ import annotations
+
+import array
+import json
+import threading
+
+import numpy as np
+from std_msgs.msg import Float32
+
+from sugarcoat.core.trace import ActionOutcome, TraceRecord, TraceRecorder, TraceSink, to_jsonable
+
+
+def rec(i: int, ok: bool = True) -> TraceRecord:
+    return TraceRecord(f"ev{i % 3}", 1000.0 + i, {"/b.data": float(i)},
+                       (ActionOutcome("log", ok, "" if ok else "boom", 0.001),), "monitor", 1e-4)
+
+
+def test_ring_keeps_the_last_n_and_counts_all():
+    r = TraceRecorder(maxlen=5)
+    for i in range(12):
+        r.record(rec(i))
+    assert len(r) == 5 and r.total == 12
+    assert [x.time for x in r.records()] == [1007.0, 1008.0, 1009.0, 1010.0, 1011.0]
+    assert all(x.event == "ev0" for x in r.records("ev0"))
+    r.clear()
+    assert len(r) == 0 and r.total == 12
+
+
+def test_record_ok_and_dict():
+    good, bad = rec(1), rec(2, ok=False)
+    assert good.ok and not bad.ok
+    d = bad.to_dict()
+    assert d["actions"] == [{"action": "log", "ok": False, "message": "boom", "duration": 0.001}]
+    assert d["ok"] is False and d["values"] == {"/b.data": 2.0}
+
+
+def test_sink_writes_json_lines(tmp_path):
+    path = tmp_path / "deep" / "trace.jsonl"
+    sink = TraceSink(path)
+    r = TraceRecorder(sink=sink)
+    for i in range(3):
+        r.record(rec(i))
+    sink.close()
+    r.record(rec(9))  # after close: ignored, no error
+    lines = [json.loads(x) for x in path.read_text().splitlines()]
+    assert [x["event"] for x in lines] == ["ev0", "ev1", "ev2"]
+    with TraceSink(path) as again:  # appends
+        again.write(rec(5))
+    assert len(path.read_text().splitlines()) == 4
+
+
+def test_thread_safe_recording_and_wait_for():
+    r = TraceRecorder(maxlen=10_000)
+
+    def work(base: int) -> None:
+        for i in range(500):
+            r.record(rec(base + i))
+
+    threads = [threading.Thread(target=work, args=(k * 1000,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    assert r.wait_for(2000, timeout=10)
+    for t in threads:
+        t.join()
+    assert r.total == 2000 and len(r) == 2000
+    assert not r.wait_for(2001, timeout=0.01)
+
+
+def test_listeners_and_failing_listener():
+    r = TraceRecorder()
+    seen = []
+    r.add_listener(lambda x: 1 / 0)
+    r.add_listener(seen.append)
+    r.record(rec(0))
+    assert len(seen) == 1
+
+
+def test_to_jsonable():
+    value = {"np": np.array([1.5, 2.0]), "scalar": np.float32(0.5), "arr": array.array("f", [1.0]),
+             "bytes": b"\x01\x02", "msg": Float32(data=2.0), "nan": float("nan"), "t": (1, 2)}
+    out = to_jsonable(value)
+    json.dumps(out)
+    assert out == {"np": [1.5, 2.0], "scalar": 0.5, "arr": [1.0], "bytes": "0102",
+                   "msg": {"data": 2.0}, "nan": "nan", "t": [1, 2]}

@@ -1,0 +1,149 @@
+"""Threads mode: real lifecycle nodes in this process, real DDS."""
+
+from __future__ import annotations
+
+import os
+import threading
+
+import pytest
+
+from sugarcoat.errors import ActivationTimeoutError, DependencyCycleError, LaunchError
+from sugarcoat.launch.launcher import Launcher
+from tests.launch.helpers import first, read_records, spec, wait_until
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture
+def launcher():
+    made: list[Launcher] = []
+
+    def make(**kw):
+        made.append(Launcher(**kw))
+        return made[-1]
+
+    yield make
+    for la in made:
+        la.stop()
+
+
+def test_three_components_active_in_dependency_order(launcher):
+    la = launcher(activation_timeout=10.0)
+    la.add_pkg([spec("c3"), spec("c1", activate_delay=0.2), spec("c2")],
+               depends_on={"c3": ["c1", "c2"]})
+    la.start()
+    status = la.status()
+    assert {n: s.lifecycle_state for n, s in status.items()} == dict.fromkeys(
+        ["c3", "c1", "c2"], "active")
+    assert all(s.pid == os.getpid() and s.mode == "threads" for s in status.values())
+    times = la.activation_times
+    assert times["c1"] <= times["c3"] and times["c2"] <= times["c3"]
+    result = la.stop()
+    assert result.exit_code == 0 and result.unclean == []
+    assert {s.lifecycle_state for s in la.status().values()} == {"down"}
+
+
+def test_order_observed_in_transition_callbacks(launcher, tmp_path):
+    rec = tmp_path / "rec.jsonl"
+    la = launcher()
+    la.add_pkg([spec("late", record=str(rec)), spec("mid", record=str(rec)),
+                spec("early", activate_delay=0.15, record=str(rec))],
+               depends_on={"late": ["mid"], "mid": ["early"]})
+    la.start()
+    r = read_records(rec)
+    # configure runs for all at once; activation follows the chain
+    assert first(r, "early", "activate", "end") <= first(r, "mid", "activate", "begin")
+    assert first(r, "mid", "activate", "end") <= first(r, "late", "activate", "begin")
+    assert first(r, "late", "configure", "begin") < first(r, "early", "activate", "end")
+    la.stop()
+    r = read_records(rec)
+    assert first(r, "late", "shutdown", "end") <= first(r, "mid", "deactivate", "end")
+    assert first(r, "mid", "shutdown", "end") <= first(r, "early", "deactivate", "end")
+
+
+def test_activation_timeout_names_component_and_state(launcher):
+    la = launcher(activation_timeout=0.6)
+    la.add_pkg([spec("ok"), spec("slow", activate_delay=3.0), spec("after")],
+               depends_on={"after": ["slow"]})
+    with pytest.raises(ActivationTimeoutError) as info:
+        la.start()
+    assert info.value.component == "slow"
+    assert info.value.state == "activating"
+    assert "slow" in str(info.value) and "after" in str(info.value)
+    # everything started was shut down
+    assert all(s.lifecycle_state == "down" for s in la.status().values())
+
+
+def test_failed_configure_is_a_launch_error(launcher):
+    la = launcher()
+    la.add_pkg([spec("bad", fail_configure=True)])
+    with pytest.raises(LaunchError, match="'bad' failed to configure"):
+        la.start()
+
+
+def test_cycle_fails_before_anything_starts(launcher):
+    la = launcher()
+    la.add_pkg([spec("a"), spec("b")], depends_on={"a": ["b"], "b": ["a"]})
+    with pytest.raises(DependencyCycleError) as info:
+        la.start()
+    assert set(info.value.cycle) == {"a", "b"}
+    assert la.backend is None
+
+
+def test_only_chosen_components_activated(launcher):
+    la = launcher()
+    la.add_pkg([spec("a"), spec("b"), spec("c")], activate_all_components_on_start=False,
+               components_to_activate_on_start=["b"], depends_on={"b": ["a"]})
+    la.start()
+    states = {n: s.lifecycle_state for n, s in la.status().items()}
+    assert states == {"a": "active", "b": "active", "c": "inactive"}
+
+
+def test_callback_exception_does_not_kill_the_executor(launcher):
+    la = launcher()
+    la.add_pkg([spec("boom", raise_in_timer=True), spec("calm")])
+    la.start()
+    node = la.backend.nodes["boom"]
+    assert wait_until(lambda: node.timer_calls >= 3, 5.0)
+    assert wait_until(lambda: la.status()["boom"].errors >= 3, 5.0)
+    spinning = [t for t in la.backend.pool.threads if t.is_alive()]
+    assert len(spinning) == len(la.backend.pool.threads)
+    assert la.status()["calm"].lifecycle_state == "active"
+
+
+def test_internal_events_stop_and_start(launcher):
+    from sugarcoat.launch.internal_events import InternalEvent
+
+    la = launcher()
+    la.add_pkg([spec("x")])
+    la.start()
+    la._queue.put(InternalEvent("stop", "x"))
+    assert wait_until(lambda: la.status()["x"].lifecycle_state == "inactive", 5.0)
+    la._queue.put(InternalEvent("restart", "x"))
+    assert wait_until(lambda: la.status()["x"].lifecycle_state == "active", 5.0)
+
+
+def test_request_shutdown_ends_bringup(launcher):
+    la = launcher()
+    la.add_pkg([spec("x")])
+    out = {}
+    th = threading.Thread(target=lambda: out.setdefault("r", la.bringup()))
+    th.start()
+    assert wait_until(lambda: la.backend is not None
+                      and la.status()["x"].lifecycle_state == "active", 10.0)
+    la.request_shutdown()
+    th.join(10.0)
+    assert not th.is_alive()
+    assert out["r"].exit_code == 0 and out["r"].reason == "stopped"
+
+
+def test_build_error_names_component_and_leaks_nothing(launcher):
+    from sugarcoat.launch.description import ComponentSpec
+
+    la = launcher()
+    la.add_pkg([spec("fine"), ComponentSpec("broken", "tests.launch.components:TestNode",
+                                            kwargs={"no_such_kwarg": 1})])
+    with pytest.raises(LaunchError, match="cannot build component 'broken'") as info:
+        la.start()
+    assert info.value.path == "components.broken"
+    assert not [t for t in threading.enumerate() if t.name.startswith("sugar-spin-")]

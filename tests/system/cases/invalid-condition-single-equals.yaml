@@ -1,0 +1,21 @@
+# case: = instead of ==
+# expect: 20:24 bad condition: unexpected '=' @ events.e.when
+#   hint: comparison is '=='
+version: 1
+name: t
+topics:
+  battery: {name: /battery_level, type: Float32}
+  cmd_vel: {name: /cmd_vel, type: Twist}
+  alerts: {name: /alerts, type: String}
+components:
+  battery:
+    type: demo.battery
+    outputs: [battery]
+  driver:
+    type: demo.driver
+    inputs: [battery]
+    outputs: [cmd_vel]
+events:
+  e:
+    when: battery.data = 20
+    do: [driver.halt]

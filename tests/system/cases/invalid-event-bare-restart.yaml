@@ -1,0 +1,21 @@
+# case: restart needs a component in an event
+# expect: 21:10 'restart' needs a component in an event @ events.e.do[0]
+#   hint: write <component>.restart or {action: restart, component: ...}
+version: 1
+name: t
+topics:
+  battery: {name: /battery_level, type: Float32}
+  cmd_vel: {name: /cmd_vel, type: Twist}
+  alerts: {name: /alerts, type: String}
+components:
+  battery:
+    type: demo.battery
+    outputs: [battery]
+  driver:
+    type: demo.driver
+    inputs: [battery]
+    outputs: [cmd_vel]
+events:
+  e:
+    when: battery.data < 20
+    do: [restart]

@@ -1,0 +1,21 @@
+# case: set_speed needs speed
+# expect: 21:10 driver.set_speed needs argument(s): speed @ events.e.do[0]
+#   hint: write {action: driver.set_speed, args: {speed: ...}}
+version: 1
+name: t
+topics:
+  battery: {name: /battery_level, type: Float32}
+  cmd_vel: {name: /cmd_vel, type: Twist}
+  alerts: {name: /alerts, type: String}
+components:
+  battery:
+    type: demo.battery
+    outputs: [battery]
+  driver:
+    type: demo.driver
+    inputs: [battery]
+    outputs: [cmd_vel]
+events:
+  e:
+    when: battery.data < 20
+    do: [driver.set_speed]

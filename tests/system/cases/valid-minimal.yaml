@@ -1,0 +1,5 @@
+# case: the smallest valid system
+version: 1
+name: minimal
+components:
+  battery: {type: demo.battery}
