@@ -38,6 +38,9 @@ class ComponentSpec:
         kwargs: further JSON-able constructor keyword arguments.
         fallbacks_obj: the live fallbacks object, launcher side only (never serialised):
             its ``on_giveup`` system actions run in the launcher when the process gives up.
+        events: the events the component hosts (all their actions are its own), each
+            ``{"event": Event.to_dict(), "actions": [{"method": name, "kwargs": {}}]}``;
+            attached with ``add_event_actions`` when built (watched while ACTIVE).
     """
 
     name: str
@@ -50,10 +53,11 @@ class ComponentSpec:
     config_file: str | None = None
     kwargs: dict[str, Any] = field(default_factory=dict)
     fallbacks_obj: Any = field(default=None, repr=False, compare=False)
+    events: list[dict[str, Any]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain JSON-able dict (without ``fallbacks_obj``)."""
-        return {
+        """Plain JSON-able dict (without ``fallbacks_obj``; ``events`` only when any)."""
+        data = {
             "name": self.name,
             "component_type": self.component_type,
             "config": self.config,
@@ -64,6 +68,9 @@ class ComponentSpec:
             "config_file": self.config_file,
             "kwargs": self.kwargs,
         }
+        if self.events:
+            data["events"] = self.events
+        return data
 
     def to_json(self) -> str:
         """JSON text; raises LaunchError naming the component if something isn't JSON-able."""
@@ -83,7 +90,7 @@ class ComponentSpec:
             raise LaunchError("a component description must be a JSON object", got=data)
         known = {
             "name", "component_type", "config", "inputs", "outputs", "fallbacks",
-            "namespace", "config_file", "kwargs",
+            "namespace", "config_file", "kwargs", "events",
         }
         extra = set(data) - known
         if extra:
@@ -141,7 +148,35 @@ class ComponentSpec:
                 value = getattr(self, key)
                 if value:
                     kwargs[key] = value
-        return cls(component_name=self.name, **kwargs)
+        node = cls(component_name=self.name, **kwargs)
+        if self.events:
+            try:
+                self._attach_events(node)
+            except Exception:
+                node.destroy_node()
+                raise
+        return node
+
+    def _attach_events(self, node: Any) -> None:
+        """Hand the hosted events to the component (its own actions, by name)."""
+        from sugarcoat.core.action import Action
+        from sugarcoat.core.event import Event
+
+        if not hasattr(node, "add_event_actions"):
+            raise LaunchError(f"component {self.name!r} cannot host events",
+                              path=f"components.{self.name}", got=type(node).__name__)
+        registered = node.get_actions() if hasattr(node, "get_actions") else {}
+        for i, item in enumerate(self.events):
+            event = Event.from_dict(item["event"])
+            actions = []
+            for a in item["actions"]:
+                method = a["method"]
+                if method not in registered:
+                    raise LaunchError(f"component {self.name!r} has no action {method!r}",
+                                      path=f"components.{self.name}.events[{i}]",
+                                      expected=sorted(registered), got=method)
+                actions.append(Action(getattr(node, method), kwargs=dict(a.get("kwargs") or {})))
+            node.add_event_actions(event, actions)
 
 
 def _is_base_component(cls: type) -> bool:

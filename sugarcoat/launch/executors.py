@@ -22,9 +22,11 @@ a short ``spin_once`` timeout instead (its idle wake-ups are cheap C++).
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import sys
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 __all__ = ["ExecutorPool", "STRATEGIES"]
@@ -43,8 +45,26 @@ def _make_executor(kind: str, context: Any) -> Any:
     if kind in ("events", "events-shared"):
         from rclpy.experimental import EventsExecutor
 
-        return EventsExecutor(context=context)
+        with _real_stderr():
+            return EventsExecutor(context=context)
     return SingleThreadedExecutor(context=context)
+
+
+@contextlib.contextmanager
+def _real_stderr() -> Iterator[None]:
+    """rclpy's EventsExecutor calls ``faulthandler.enable()``, which needs a stderr with a
+    file descriptor: under a captured stderr (typer's CliRunner, embedding) lend it the
+    process's real one for the call."""
+    try:
+        sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        saved, sys.stderr = sys.stderr, sys.__stderr__
+        try:
+            yield
+        finally:
+            sys.stderr = saved
+        return
+    yield
 
 
 class _Loop:

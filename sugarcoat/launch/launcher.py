@@ -19,6 +19,7 @@ import logging
 import os
 import signal
 import threading
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
@@ -385,11 +386,20 @@ class Launcher:
             self._consumer.join(timeout=2.0)
         return unclean
 
-    def bringup(self) -> LaunchResult:
+    def bringup(self, duration: float | None = None,
+                on_tick: Callable[[], Any] | None = None,
+                tick_period: float = 0.5) -> LaunchResult:
         """Start, block until SIGINT/SIGTERM (or :meth:`request_shutdown`), stop.
 
         A second signal escalates: children are SIGKILLed and the orderly shutdown is cut
         short; a third exits the process at once.
+
+        Args:
+            duration: stop by itself after this many seconds of running (None: until a
+                signal or :meth:`request_shutdown`).
+            on_tick: called every ``tick_period`` seconds while running (the CLI's live
+                table); an exception from it is logged and does not stop the system.
+            tick_period: seconds between two ``on_tick`` calls.
 
         Raises:
             DependencyCycleError, ActivationTimeoutError, LaunchError: bring-up failed
@@ -403,8 +413,20 @@ class Launcher:
                 if self._stop_requested.is_set():
                     return self.stop()
                 raise
-            while not self._stop_requested.wait(0.5):
-                pass
+            deadline = None if duration is None else time.monotonic() + duration
+            while True:
+                wait = tick_period
+                if deadline is not None:
+                    wait = min(wait, max(0.0, deadline - time.monotonic()))
+                if self._stop_requested.wait(wait):
+                    break
+                if on_tick is not None:
+                    try:
+                        on_tick()
+                    except Exception:
+                        _log.exception("on_tick failed")
+                if deadline is not None and time.monotonic() >= deadline:
+                    break
             return self.stop()
         finally:
             self._restore_signals(previous)

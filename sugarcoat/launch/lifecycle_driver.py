@@ -342,7 +342,10 @@ class RemoteDriver(LifecycleDriver):
         tid = TRANSITIONS[label]
         start_state = _STARTS.get(label, "unknown")
         if label == "shutdown":
-            current = self.get_state_now(name, min(1.0, max(0.0, deadline - time.monotonic())))
+            current = self.state(name)
+            if current not in _SHUTDOWN_FROM and current != goal:
+                current = self.wait_alive(name, min(2.0, max(0.0, deadline - time.monotonic())),
+                                          period=0.25)
             if current == goal:
                 return True
             if current not in _SHUTDOWN_FROM:

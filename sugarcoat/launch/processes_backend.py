@@ -85,6 +85,7 @@ class ProcessesBackend:
             on_respawned=self._on_respawned,
             on_exit=self._on_exit,
             on_giveup=self._on_giveup,
+            confirm_hang=self._confirm_hang,
         )
         for spec in specs:
             self.supervisor.add(spec)
@@ -98,6 +99,10 @@ class ProcessesBackend:
     def _heartbeat(self, name: str) -> tuple[int, float | None]:
         hb = self.driver.heartbeat(name)
         return hb.count, hb.last
+
+    def _confirm_hang(self, name: str) -> Future[bool]:
+        """True when ``name`` does not answer ``get_state`` within 0.5 s either."""
+        return self.driver.submit(lambda: self.driver.get_state_now(name, 0.5) is None)
 
     def _on_exit(self, name: str, code: int | None, hung: bool) -> None:
         what = "hung" if hung else f"exited with code {code}"

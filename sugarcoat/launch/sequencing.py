@@ -12,6 +12,7 @@ the graph allows, within one deadline.
 
 from __future__ import annotations
 
+import logging
 import threading
 import time
 from collections.abc import Callable, Iterable
@@ -24,6 +25,7 @@ from sugarcoat.launch.ordering import DependencyGraph
 
 __all__ = ["bring_up", "take_down", "shut_down", "activation_closure"]
 
+_log = logging.getLogger("sugarcoat.launch.sequencing")
 _TRANSITION_STATES = frozenset(
     {"configuring", "activating", "deactivating", "cleaningup", "shuttingdown",
      "errorprocessing"})
@@ -181,10 +183,12 @@ def take_down(driver: Any, name: str, timeout: float) -> bool:
     getter = getattr(driver, "get_state_now", None)
     state = driver.state(name)
     if state in _TRANSITION_STATES:
+        _log.warning("%s is stuck in %s: it cannot be shut down in order", name, state)
         return False  # stuck inside a callback: it cannot answer; the caller escalates
     if getter is not None and state not in ("active", "inactive", "unconfigured", "finalized"):
         state = getter(name, min(1.0, timeout)) or getter(name, min(1.0, timeout))
     if state is None:
+        _log.warning("%s does not answer get_state: it cannot be shut down in order", name)
         return False
     steps = {
         "active": ["deactivate", "cleanup", "shutdown"],
@@ -192,23 +196,20 @@ def take_down(driver: Any, name: str, timeout: float) -> bool:
         "unconfigured": ["shutdown"],
         "finalized": [],
     }.get(state, ["shutdown"])
-    for label in steps:
+
+    def run(label: str) -> bool:
         remaining = deadline - time.monotonic()
         if remaining <= 0:
             return False
-        if label == "shutdown":
-            return driver.transition_now(name, "shutdown", remaining) if getter else (
-                driver.transition_now(name, "shutdown")
-            )
-        ok = (
-            driver.transition_now(name, label, remaining)
-            if getter
-            else driver.transition_now(name, label)
-        )
+        ok = driver.transition_now(name, label, remaining) if getter else (
+            driver.transition_now(name, label))
         if not ok:
-            return driver.transition_now(name, "shutdown", remaining) if getter else (
-                driver.transition_now(name, "shutdown")
-            )
+            _log.warning("%s: %s failed (state %s)", name, label, driver.state(name))
+        return bool(ok)
+
+    for label in steps:
+        if label == "shutdown" or not run(label):
+            return run("shutdown")
     return True
 
 

@@ -8,9 +8,10 @@ it never blocks on ROS. Lifecycle work after a respawn is handed to the launcher
 ``on_respawned``.
 
 A child is *hung* when it has sent at least one status heartbeat since it was (re)armed
-and then nothing for ``hang_timeout`` seconds (a SIGSTOPped process, a deadlock); it is
-SIGKILLed and handled as a failure. Children run in their own session, so a terminal's
-Ctrl-C reaches only the launcher, which then shuts them down in order.
+and then nothing for ``hang_timeout`` seconds, and it is either stopped (SIGSTOP) or fails
+the ``confirm_hang`` probe (a deadlock); it is SIGKILLed and handled as a failure.
+Children run in their own session, so a terminal's Ctrl-C reaches only the launcher, which
+then shuts them down in order.
 """
 
 from __future__ import annotations
@@ -57,6 +58,8 @@ class ChildProcess:
     expect_heartbeat: bool = False
     hb_baseline: int = 0
     desc_file: str | None = None
+    probe: Future[bool] | None = None  # a pending hang confirmation
+    probe_count: int = 0  # heartbeats seen when the probe was sent
     spawned_at: float | None = None
     history: list[dict[str, Any]] = field(default_factory=list)
 
@@ -85,6 +88,11 @@ class Supervisor:
         on_exit: called with ``(name, exit_code, hung)`` whenever a child ended unasked.
         on_giveup: called with ``name`` when the restart budget is spent.
         poll_period: seconds between polls.
+        confirm_hang: ``fn(name) -> Future[bool]`` asked when a running (not stopped)
+            process missed its heartbeats: True confirms the hang (e.g. it does not answer
+            ``get_state`` either). Guards against heartbeats that arrive late because the
+            launcher itself is starved of CPU. A stopped process (SIGSTOP, ``T`` in /proc)
+            is killed without asking.
     """
 
     def __init__(
@@ -96,6 +104,7 @@ class Supervisor:
         on_exit: Callable[[str, int | None, bool], None] | None = None,
         on_giveup: Callable[[str], None] | None = None,
         poll_period: float = 0.05,
+        confirm_hang: Callable[[str], Future[bool]] | None = None,
     ) -> None:
         self.policy = policy
         self.hang_timeout = hang_timeout
@@ -103,6 +112,7 @@ class Supervisor:
         self._on_respawned = on_respawned
         self._on_exit = on_exit
         self._on_giveup = on_giveup
+        self._confirm_hang = confirm_hang
         self._poll = poll_period
         self.children: dict[str, ChildProcess] = {}
         self._commands: queue.Queue[tuple[Callable[[], Any], Future[Any]]] = queue.Queue()
@@ -319,14 +329,7 @@ class Supervisor:
                 code = proc.poll()
                 if code is None:
                     if child.phase == "running" and child.expect_heartbeat:
-                        count, last = self._hb(child.name)
-                        if count > child.hb_baseline and last is not None:
-                            if now - last > self.hang_timeout:
-                                _log.warning("component %s is hung (no heartbeat for %.2f s):"
-                                             " SIGKILL pid %d", child.name, now - last, proc.pid)
-                                child.last_hung = True
-                                child.killed = True
-                                self._kill(proc, signal.SIGKILL)
+                        self._check_hang(child, proc, now)
                     continue
                 if child.phase in ("running", "starting") and child.restart_at is None:
                     hung = child.last_hung
@@ -361,6 +364,31 @@ class Supervisor:
             if self._on_respawned:
                 self._on_respawned(name)
 
+    def _check_hang(self, child: ChildProcess, proc: subprocess.Popen[bytes], now: float) -> None:
+        """Kill ``child`` when it is hung (called in the supervisor thread, under the lock)."""
+        count, last = self._hb(child.name)
+        if child.probe is not None:
+            if not child.probe.done():
+                return
+            probe, child.probe = child.probe, None
+            confirmed = probe.exception() is None and bool(probe.result())
+            if not confirmed or count > child.probe_count:
+                child.hb_baseline = count  # alive after all: re-armed by its next heartbeat
+                return
+        elif count > child.hb_baseline and last is not None and now - last > self.hang_timeout:
+            if _proc_state(proc.pid) not in ("T", "t") and self._confirm_hang is not None:
+                child.probe_count = count
+                child.probe = self._confirm_hang(child.name)
+                return
+        else:
+            return
+        silent = now - last if last is not None else float("nan")
+        _log.warning("component %s is hung (no heartbeat for %.2f s): SIGKILL pid %d",
+                     child.name, silent, proc.pid)
+        child.last_hung = True
+        child.killed = True
+        self._kill(proc, signal.SIGKILL)
+
     @staticmethod
     def _kill(proc: subprocess.Popen[bytes] | None, sig: int) -> None:
         if proc is None or proc.returncode is not None:
@@ -369,6 +397,14 @@ class Supervisor:
             os.kill(proc.pid, sig)
         except ProcessLookupError:
             pass
+
+
+def _proc_state(pid: int) -> str:
+    """The /proc state letter of ``pid`` (``T``: stopped), '' when unknown."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return ""
 
 
 def clean_shm(timeout: float = 5.0) -> None:

@@ -113,7 +113,9 @@ BUILTIN_ACTIONS: dict[str, tuple[str, tuple[ParamSpec, ...]]] = {
         ParamSpec("msg", {"type": "object"}, "the message's fields", True),
         ParamSpec("rate", {"type": "number", "exclusiveMinimum": 0}, "publish at this rate (Hz)"),
         ParamSpec("duration", {"type": "number", "exclusiveMinimum": 0},
-                  "keep publishing for this long (s)"))),
+                  "keep publishing for this long (s)"),
+        ParamSpec("frame_id", {"type": "string"},
+                  "frame_id of a stamped message (a ${topic.field} live value too)"))),
     "call_service": ("Call a ROS service.", (
         ParamSpec("service", {"type": "string", "minLength": 1}, "the service name", True),
         ParamSpec("type", {"type": "string", "minLength": 1},

@@ -30,6 +30,9 @@ def main() -> int:
     import signal
 
     faulthandler.register(signal.SIGUSR1, all_threads=True)
+    import logging
+
+    logging.basicConfig(level=logging.INFO, format="%(relativeCreated)d %(name)s %(message)s")
     mode, ready = sys.argv[1], Path(sys.argv[2])
     opts = json.loads(sys.argv[3]) if len(sys.argv) > 3 else {}
     la = Launcher(activation_timeout=float(opts.get("activation_timeout", 15.0)),

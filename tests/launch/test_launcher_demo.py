@@ -110,8 +110,8 @@ def test_processes_mode_hung_step_is_detected():
         old = la.status()["d_hangs"].pid
         t_active = time.monotonic()
         assert wait_until(lambda: not pid_alive(old), 6.0), "a hung process was not killed"
-        # the step hangs 0.5 s after activation; detection within hang_timeout + slack
-        assert time.monotonic() - t_active < 0.5 + 1.0 + 1.0
+        # the step hangs 0.5 s after activation; detected after hang_timeout + a 0.5 s probe
+        assert time.monotonic() - t_active < 0.5 + 1.0 + 0.5 + 1.0  # + get_state probe
         child = la.backend.supervisor.children["d_hangs"]
         assert wait_until(lambda: any(h["event"] == "exit" and h["hung"]
                                       for h in child.history), 2.0), child.history

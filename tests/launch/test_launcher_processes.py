@@ -156,7 +156,7 @@ def test_crash_loop_gives_up_with_backoff(tmp_path):
 
 def test_activation_timeout_names_the_component():
     la = Launcher(activation_timeout=5.0, shutdown_grace=2.0)
-    la.add_pkg([spec("p_fine"), spec("p_stuck", configure_delay=30.0)], multiprocessing=True)
+    la.add_pkg([spec("p_stuck", configure_delay=30.0), spec("p_fine")], multiprocessing=True)
     with pytest.raises(ActivationTimeoutError) as info:
         la.start()
     assert info.value.component == "p_stuck"

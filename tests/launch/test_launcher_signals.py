@@ -71,7 +71,7 @@ def test_signal_shuts_processes_down_cleanly(run, sig):
     r.proc.send_signal(sig)
     code, out, err = r.finish()
     assert code == 0, err
-    assert json.loads(out.strip().splitlines()[-1]) == {"reason": "signal", "unclean": []}
+    assert json.loads(out.strip().splitlines()[-1]) == {"reason": "signal", "unclean": []}, err
     assert not [p for p in r.children if pid_alive(p)]
 
 

@@ -222,7 +222,8 @@ def _toml_safe(value: Any) -> Any:
 def _syntax_cases(rng: random.Random, n: int) -> Iterator[Case]:
     base_yaml = yaml.safe_dump(BASE_SYSTEM, sort_keys=False)
     base_toml = tomli_w.dumps(BASE_SYSTEM)
-    yaml_breakers = ["{", "[", ": :", '"', "\t- x", "key: [1, 2", "- - : -", "!!python/name:os.system"]
+    yaml_breakers = ["{", "[", ": :", '"', "\t- x", "key: [1, 2", "- - : -",
+                     "!!python/name:os.system"]
     toml_breakers = ["[", "= 3", '"unterminated', "[[", "a = [1, 2", "x = 1\nx = 2", "==", "[a.]"]
     for i in range(n):
         if i % 2 == 0:
@@ -263,7 +264,8 @@ def _special_cases() -> Iterator[Case]:
     bomb2 = "version: 1\nname: bomb\ncomponents: &c {x: {type: demo.battery}}\n"
     bomb2 += "".join(f"k{i}: &k{i} [*c, *c, *c, *c, *c, *c, *c, *c]\n" for i in range(3))
     yield Case("alias-in-system", "alias-bomb", ".yaml", bomb2.encode())
-    huge = yaml.safe_dump(BASE_SYSTEM, sort_keys=False) + "padding: |\n" + ("  " + "x" * 200 + "\n") * 60000
+    huge = (yaml.safe_dump(BASE_SYSTEM, sort_keys=False) + "padding: |\n"
+            + ("  " + "x" * 200 + "\n") * 60000)
     yield Case("huge", "huge", ".yaml", huge.encode())
     many = copy.deepcopy(BASE_SYSTEM)
     for i in range(3000):
@@ -281,7 +283,8 @@ def _special_cases() -> Iterator[Case]:
     yield Case("empty", "syntax", ".yaml", b"")
     yield Case("scalar", "wrong-type", ".yaml", b"just a string\n")
     yield Case("list-root", "wrong-type", ".yaml", b"- version: 1\n")
-    yield Case("python-tag", "syntax", ".yaml", b"version: !!python/object/apply:os.system [true]\n")
+    yield Case("python-tag", "syntax", ".yaml",
+               b"version: !!python/object/apply:os.system [true]\n")
     yield Case("nul-bytes", "binary-junk", ".yaml", b"version: 1\x00\x00\nname: x\n")
 
 
