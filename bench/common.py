@@ -85,7 +85,8 @@ class BenchResult:
     correct: bool = True
     notes: list[str] = field(default_factory=list)
     extra: dict[str, Any] = field(default_factory=dict)
-    date: str = field(default_factory=lambda: _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"))
+    date: str = field(
+        default_factory=lambda: _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"))
     machine: str = field(
         default_factory=lambda: f"{platform.node()} {os.cpu_count()} cores, "
         f"Python {platform.python_version()}"
@@ -95,24 +96,9 @@ class BenchResult:
 
 def isolate_ros() -> int:
     """Give this benchmark its own ROS domain (localhost only); returns the domain id."""
-    import fcntl
-    import random
+    from sugarcoat.testing import isolate_ros as _isolate
 
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ.setdefault("ROS_LOG_DIR", os.path.join(tempfile.gettempdir(), "sugarcoat-bench-logs"))
-    start = random.SystemRandom().randrange(1, 200)
-    for i in range(200):
-        domain = 1 + (start + i) % 200
-        fh = open(os.path.join(tempfile.gettempdir(), f"sugarcoat-domain-{domain}.lock"), "w")
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            fh.close()
-            continue
-        isolate_ros._lock = fh  # type: ignore[attr-defined]  # held for the process' life
-        os.environ["ROS_DOMAIN_ID"] = str(domain)
-        return domain
-    raise RuntimeError("no free ROS domain")
+    return _isolate(os.path.join(tempfile.gettempdir(), "sugarcoat-bench-logs"))
 
 
 def parse_args(description: str, argv: Sequence[str] | None = None) -> argparse.Namespace:

@@ -52,10 +52,11 @@ def generate_system(n_components: int = 1000, n_events: int = 3000) -> str:
                       "    on_change: true", f"    do: [driver{g}.halt]"]
         elif kind == 1:
             lines += [f"  fast{e}:", f"    when: cmd{g}.linear.x > 0.4 and bat{g}.data < 90",
-                      "    do:", "      - action: log", f"        msg: \"fast ${{cmd{g}.linear.x}}\""]
+                      "    do:", "      - action: log",
+                      f"        msg: \"fast ${{cmd{g}.linear.x}}\""]
         else:
-            lines += [f"  ok{e}:", f"    when: bat{g}.data >= 80.0", "    keep_event_delay: 1.0",
-                      f"    do: [driver{g}.resume]"]
+            lines += [f"  ok{e}:", f"    when: bat{g}.data >= 80.0",
+                      "    keep_event_delay: 1.0", f"    do: [driver{g}.resume]"]
     return "\n".join(lines) + "\n"
 
 

@@ -6,8 +6,7 @@ pure modules can be imported without importing rclpy.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from sugarcoat._lazy import lazy_exports
 
 _EXPORTS: dict[str, str] = {
     "BaseComponent": "sugarcoat.core.component",
@@ -26,14 +25,4 @@ _EXPORTS: dict[str, str] = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'sugarcoat.core' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

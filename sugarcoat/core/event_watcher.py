@@ -378,8 +378,13 @@ class EventWatcher:
                         fired = []
                     fired.append((slot, firing))
         if fired is not None:
+            handed = False
             for slot, firing in fired:
-                self._submit(slot, firing)
+                handed = self._submit(slot, firing) or handed
+            if handed:
+                # one yield per message, not per firing: the workers start now, and a
+                # message firing many events does not thrash the GIL once per event
+                time.sleep(0)
 
     def _evaluate(self, slot: _EventSlot, bb: Mapping[str, EventBlackboardEntry], now: float
                   ) -> Firing | None:
@@ -408,8 +413,8 @@ class EventWatcher:
                 return  # a deadline of an earlier true stretch
             slot.scheduled = None
             firing = self._evaluate(slot, self._bb, time.monotonic())
-        if firing is not None:
-            self._submit(slot, firing)
+        if firing is not None and self._submit(slot, firing):
+            time.sleep(0)
 
     def _schedule_poll(self, slot: _EventSlot) -> None:
         period = slot.event.poll_period or 0.1
@@ -421,15 +426,17 @@ class EventWatcher:
             start = time.monotonic()
             with slot.lock:
                 firing = self._evaluate(slot, {}, start)
-            if firing is not None:
-                self._submit(slot, firing)
+            if firing is not None and self._submit(slot, firing):
+                time.sleep(0)
             scheduler.schedule(start + period, poll)
 
         if scheduler is not None:
             scheduler.schedule(time.monotonic() + period, poll)
 
     # ----------------------------------------------------------------- dispatch
-    def _submit(self, slot: _EventSlot, firing: Firing) -> None:
+    def _submit(self, slot: _EventSlot, firing: Firing) -> bool:
+        """Queue ``firing``; True when the slot was handed to the pool (a worker starts it;
+        the caller yields the GIL once so that it starts now)."""
         with slot.lock:
             if len(slot.pending) >= MAX_PENDING:
                 slot.pending.popleft()
@@ -438,13 +445,13 @@ class EventWatcher:
                                 "dropping the oldest")
             slot.pending.append(firing)
             if slot.running:
-                return
+                return False
             slot.running = True
         pool = self._pool
         if pool is None:
-            return
+            return False
         pool.submit(slot)
-        time.sleep(0)  # yield the GIL so the worker starts the action now
+        return True
 
     def _drain(self, slot: _EventSlot) -> None:
         while True:

@@ -64,8 +64,8 @@ CASES: dict[str, tuple[str | None, list[tuple[str, str, Callable[[Any], bool], s
     "self_healing.yaml": (None, [
         ("/rosout", "rcl_interfaces/msg/Log", lambda m: "flaky publishes" in m.msg,
          "flaky_alive fired"),
-        ("/flaky/status", "sugarcoat_interfaces/msg/ComponentStatus",
-         lambda m: m.status == 2, "flaky reported its failure"),
+        ("/rosout", "rcl_interfaces/msg/Log", lambda m: "flaky: fixed" in m.msg,
+         "the on_component_fail fallback fix() healed flaky"),
     ], ["flaky_alive"]),
 }
 
@@ -88,8 +88,11 @@ class _Observer:
         self.lock = threading.Lock()
         for topic, type_name, pred, what in checks:
             cls = msg_class_from_name(type_name)
-            qos = QoSProfile(depth=100, reliability=QoSReliabilityPolicy.RELIABLE,
-                             durability=QoSDurabilityPolicy.VOLATILE)
+            # /rosout keeps its history for late joiners (transient local, like rqt_console)
+            durability = (QoSDurabilityPolicy.TRANSIENT_LOCAL if topic == "/rosout"
+                          else QoSDurabilityPolicy.VOLATILE)
+            qos = QoSProfile(depth=1000 if topic == "/rosout" else 100,
+                             reliability=QoSReliabilityPolicy.RELIABLE, durability=durability)
 
             def cb(msg: Any, pred: Callable[[Any], bool] = pred, what: str = what) -> None:
                 try:
