@@ -58,6 +58,13 @@ def _num(v: Any) -> str:
     return f"{f:.3g}"
 
 
+def _ratio(v: Any) -> str:
+    try:
+        return f"{float(v):.3f}"
+    except (TypeError, ValueError):
+        return "—"
+
+
 def _cell(text: Any) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -80,7 +87,7 @@ def render_table(results: dict[str, dict[str, Any]]) -> str:
             rid, r.get("what", ""), r.get("date", "").replace("+00:00", ""), r.get("machine", ""),
             f"`{cmd}`", f"{_num(ours.get('median'))} {unit}", f"{_num(ours.get('p99'))} {unit}",
             f"{_num(base.get('median'))} {unit}" if base else "—",
-            _num(r.get("ratio")), r.get("goal", ""), met)) + " |")
+            _ratio(r.get("ratio")), r.get("goal", ""), met)) + " |")
     return "\n".join(lines) + "\n"
 
 

@@ -97,6 +97,8 @@ class Monitor(Node):
         max_workers: threads running event actions.
         autostart: start watching at once (else call :meth:`start`).
         trace_file: also write every firing as a JSON line to this file.
+        eager_clients: create the lifecycle and ExecuteMethod clients of each component
+            at once (discovery starts early), else on first use.
         **node_kwargs: passed to ``rclpy.node.Node`` (``context``, ``namespace`` ...).
     """
 
@@ -111,9 +113,11 @@ class Monitor(Node):
         max_workers: int = 4,
         autostart: bool = True,
         trace_file: str | None = None,
+        eager_clients: bool = True,
         **node_kwargs: Any,
     ) -> None:
         super().__init__(node_name, **node_kwargs)
+        self._eager_clients = eager_clients
         self.internal_events = internal_events
         self.service_timeout = float(service_timeout)
         self._own_sink = TraceSink(trace_file) if trace_file else None
@@ -149,10 +153,11 @@ class Monitor(Node):
         self._status_subs[name] = self.create_subscription(
             ComponentStatus, f"{name}/status", lambda msg, n=name: self._on_status(n, msg),
             STATUS_QOS)
-        ctx = self.action_context  # clients created now so discovery starts early
-        ctx.client(ChangeState, f"{name}/change_state")
-        ctx.client(GetState, f"{name}/get_state")
-        ctx.client(ExecuteMethod, f"{name}/execute_method")
+        if self._eager_clients:  # created now so that discovery starts early
+            ctx = self.action_context
+            ctx.client(ChangeState, f"{name}/change_state")
+            ctx.client(GetState, f"{name}/get_state")
+            ctx.client(ExecuteMethod, f"{name}/execute_method")
 
     def add_event(self, event: Event, actions: Any) -> None:
         """Watch one more event (its system actions are bound to this Monitor)."""

@@ -254,6 +254,9 @@ class Launcher:
             events_actions=self._events_actions,
             internal_events=self._queue,
             context=backend.context,
+            # threads mode drives transitions in-process: the Monitor's clients (1.7 ms of
+            # DDS entities each) are made on first use; processes mode wants discovery early
+            eager_clients=bool(self._multiprocessing),
             **extra,
         )
 

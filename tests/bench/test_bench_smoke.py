@@ -58,14 +58,14 @@ def test_p2_reduced_events_fire_through_dds_and_inject():
         notes = []
         out = {}
         for n in (10, 1000):
-            cpu, inj, ok = _one_case(ctx, n, 2000, 200.0, 1, notes)
+            cpu, inj, ok = _one_case(ctx, n, 10_000, 200.0, 1, notes)
             out[n] = [len(cpu), len(inj), ok]
         ctx.try_shutdown()
         print(json.dumps({"out": out, "notes": notes}))
     """)
     for n, (n_cpu, n_inj, ok) in r["out"].items():
         assert ok, (n, r["notes"])
-        assert n_cpu >= 1 and n_inj == 2000
+        assert n_cpu >= 1 and n_inj == 10_000
 
 
 def test_p3a_quick_mode_all_active():

@@ -12,8 +12,8 @@ failure.
 ``_execution_step`` raises until the fallback ``fix()`` disarms it.
 
 ``Hanger`` (timed): after ``hang_now()`` its next step blocks its executor thread until
-it is deactivated or destroyed (its heartbeat stops; in processes mode the supervisor
-sees the hang). ``ping()`` returns True.
+it is deactivated or destroyed — never, with ``config.stubborn`` (its heartbeat stops; in
+processes mode the supervisor sees the hang). ``ping()`` returns True.
 
 ``Fragile`` (timed): ``fail_now()`` sets a component failure; its fallback
 ``bad_fix()`` raises every time (→ retries, then give-up).
@@ -34,7 +34,7 @@ from sugarcoat.core.component import BaseComponent
 from sugarcoat.core.run_types import ComponentRunType
 from sugarcoat.utils import component_action, component_fallback
 
-__all__ = ["SinkConfig", "Sink", "Fragile", "Hanger", "Stepper"]
+__all__ = ["SinkConfig", "Sink", "Fragile", "HangerConfig", "Hanger", "Stepper"]
 
 
 @define(kw_only=True)
@@ -118,10 +118,17 @@ class Fragile(BaseComponent):
         raise RuntimeError(f"bad_fix attempt {self.attempts} failed")
 
 
+@define(kw_only=True)
+class HangerConfig(BaseComponentConfig):
+    """``stubborn``: the hung step ignores deactivation, destruction and shutdown."""
+
+    stubborn: bool = field(default=False, metadata={"description": "never return"})
+
+
 class Hanger(BaseComponent):
     """See the module doc."""
 
-    def __init__(self, component_name: str, config: BaseComponentConfig | None = None,
+    def __init__(self, component_name: str, config: HangerConfig | None = None,
                  **kwargs: Any) -> None:
         super().__init__(component_name, config=config, **kwargs)
         self._hang = threading.Event()
@@ -130,6 +137,8 @@ class Hanger(BaseComponent):
     def _execution_step(self) -> None:
         if self._hang.is_set():
             self.get_logger().error("hanger: blocking the executor on purpose")
+            if self.config.stubborn:
+                threading.Event().wait()  # forever: only the process's end stops it
             while not self._release.wait(0.2):
                 if not self.context.ok():
                     break

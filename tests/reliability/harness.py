@@ -1,10 +1,13 @@
-"""A system under test: ``tests.reliability.run_system`` as a subprocess, read from outside.
+"""A system under test: ``sugar run FILE --no-live --trace T`` as a subprocess, read from
+outside.
 
-``SystemRun(file, mode)`` starts it (own session, PYTHONPATH = the repo so system files can
-name ``tests.reliability.faulty:...``), collects its stdout (``[status] name: state, health,
-restarts N, pid P`` lines), waits for the ready file (every component ACTIVE), remembers every
-process it ever saw in its tree, and on ``close()`` stops it with SIGINT (deadline), then
-SIGKILLs whatever is left of the tree and checks /proc: nothing may survive.
+``SystemRun(file, mode, components)`` starts it (own session, PYTHONPATH = the repo so
+system files can name ``tests.reliability.faulty:...``), collects its stdout (``[status]
+name: state, health, restarts N, phase`` lines), waits until every component is reported
+``active``, remembers every process it ever saw in its tree, finds a component's process
+through /proc (the ``--description`` of ``sugarcoat.launch.executable``), and on
+``close()`` stops it with SIGINT (deadline), then SIGKILLs whatever is left of the tree and
+checks /proc: nothing may survive.
 """
 
 from __future__ import annotations
@@ -21,12 +24,37 @@ import time
 from pathlib import Path
 from typing import Any
 
-from tests.reliability.procs import SYSTEMS, descendants, kill_tree, pid_alive, wait_until
+from tests.reliability.procs import (
+    SUGAR,
+    SYSTEMS,
+    descendants,
+    kill_tree,
+    pid_alive,
+    wait_until,
+)
 
 __all__ = ["SystemRun", "REPO", "read_trace"]
 
 REPO = Path(__file__).resolve().parents[2]
-_STATUS = re.compile(r"^\[status\] (\w+): (\w+), (\w+), restarts (\d+), pid (\S+)")
+_STATUS = re.compile(r"^\[status\] (\w+): (\w+), (\w+), restarts (\d+)")
+
+
+def _component_name(pid: int) -> str | None:
+    """The component a ``sugarcoat.launch.executable`` process runs, from its argv."""
+    try:
+        with open(f"/proc/{pid}/cmdline", "rb") as fh:
+            argv = [a.decode() for a in fh.read().split(b"\0") if a]
+    except (OSError, UnicodeDecodeError):
+        return None
+    if "sugarcoat.launch.executable" not in argv or "--description" not in argv:
+        return None
+    text = argv[argv.index("--description") + 1]
+    try:
+        if text.startswith("@"):
+            text = Path(text[1:]).read_text(encoding="utf-8")
+        return json.loads(text).get("name")
+    except (OSError, ValueError, AttributeError):
+        return None
 
 
 def read_trace(path: Path) -> list[dict[str, Any]]:
@@ -43,17 +71,18 @@ def read_trace(path: Path) -> list[dict[str, Any]]:
 class SystemRun:
     """See the module doc."""
 
-    def __init__(self, file: str | Path, mode: str, ready_timeout: float = 60.0) -> None:
+    def __init__(self, file: str | Path, mode: str, components: list[str],
+                 ready_timeout: float = 60.0) -> None:
         self.file = Path(file) if Path(file).is_absolute() else SYSTEMS / file
         self.mode = mode
+        self.components = list(components)
         self.dir = Path(tempfile.mkdtemp(prefix=f"sugarcoat-rel-{mode}-"))
         self.trace = self.dir / "trace.jsonl"
-        self.ready = self.dir / "ready.json"
         env = dict(os.environ)
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), env.get("PYTHONPATH")]))
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "tests.reliability.run_system", str(self.file), "--mode",
-             mode, "--trace", str(self.trace), "--ready", str(self.ready)],
+            [SUGAR, "run", str(self.file), "--no-live", "--mode", mode, "--trace",
+             str(self.trace)],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, cwd=REPO,
             start_new_session=True)
         self.lines: list[str] = []
@@ -65,15 +94,18 @@ class SystemRun:
         self._watcher = threading.Thread(target=self._watch_tree, daemon=True)
         self._watcher.start()
         try:
-            ok = wait_until(lambda: self.ready.exists() or self.proc.poll() is not None,
+            ok = wait_until(lambda: self.all_active() or self.proc.poll() is not None,
                             ready_timeout, 0.05)
-            if not ok or not self.ready.exists():
+            if not ok or self.proc.poll() is not None:
                 raise AssertionError(f"{self.file.name} ({mode}) never became ready:\n"
                                      + self.output()[-4000:])
-            self.ready_info = json.loads(self.ready.read_text())
         except BaseException:
             self.close(check=False)
             raise
+
+    def all_active(self) -> bool:
+        return all((st := self.state_of(c)) is not None and st[0] == "active"
+                   for c in self.components)
 
     # ---------------------------------------------------------------- reading
     def _read(self) -> None:
@@ -88,20 +120,23 @@ class SystemRun:
             with self._lock:
                 self.seen_pids.update(found)
 
+    def final_output(self, timeout: float = 5.0) -> str:
+        """The whole output once the process has ended (waits for the reader)."""
+        self._reader.join(timeout=timeout)
+        return self.output()
+
     def output(self) -> str:
         with self._lock:
             return "".join(self.lines)
 
     def pid_of(self, name: str) -> int | None:
-        """The latest pid the launcher reported for component ``name``."""
-        pid = None
-        with self._lock:
-            lines = list(self.lines)
-        for line in lines:
-            m = _STATUS.match(line)
-            if m and m.group(1) == name and m.group(5).isdigit():
-                pid = int(m.group(5))
-        return pid
+        """The live process running component ``name`` (the launcher's in threads mode)."""
+        if self.mode == "threads":
+            return self.proc.pid if pid_alive(self.proc.pid) else None
+        for pid in descendants(self.proc.pid):
+            if pid_alive(pid) and _component_name(pid) == name:
+                return pid
+        return None
 
     def state_of(self, name: str) -> tuple[str, str, int] | None:
         """The latest (lifecycle state, health, restarts) reported for ``name``."""

@@ -1,9 +1,8 @@
 """Load: N topics at R Hz into one Monitor with many events; nothing may be missed.
 
 ``python -m tests.reliability.load --duration 60`` (defaults: 20 topics × 100 Hz, 200
-events, threads mode) writes a system file, starts it with ``--trace FILE`` as a
-subprocess (``tests.reliability.run_system``: the ``sugar run`` path through the Launcher
-API), publishes from this process (its own ROS node), then compares, per on-any
+events, threads mode) writes a system file, starts ``sugar run --trace FILE`` as a
+subprocess, publishes from this process (its own ROS node), then compares, per on-any
 event, the messages published on its topic with the firings the trace file recorded, and
 fits a slope to the ``sugar run`` process's VmRSS (sampled from /proc once a second).
 
@@ -33,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from tests.reliability.procs import (
+    SUGAR,
     children_of,
     kill_tree,
     rss_kb,
@@ -170,8 +170,7 @@ def run_load(duration: float = 60.0, topics: int = 20, rate: float = 100.0,
     trace.unlink(missing_ok=True)
     on_any = write_system(system, topics, on_any_per_topic, field_per_topic, depth, mode)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "tests.reliability.run_system", str(system), "--trace",
-         str(trace)],
+        [SUGAR, "run", str(system), "--no-live", "--trace", str(trace)],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=dict(os.environ),
         start_new_session=True)
     out_lines: list[str] = []
@@ -259,7 +258,10 @@ def run_load(duration: float = 60.0, topics: int = 20, rate: float = 100.0,
         "rss_kb_start": rss_start, "rss_kb_end": rss_end,
         "rss_slope_kb_per_min": round(_slope_kb_per_min(samples), 1),
         "rss_slope_second_half_kb_per_min": round(_slope_kb_per_min(half), 1),
-        "rss_samples": len(samples), "exit_code": proc.returncode,
+        "rss_samples": len(samples),
+        "rss_kb_every_30s": [min(samples, key=lambda s, m=m: abs(s[0] - m))[1]
+                             for m in range(0, int(samples[-1][0]) + 1, 30)] if samples else [],
+        "exit_code": proc.returncode,
         "worst": worst[:5],
     }
 

@@ -1,8 +1,7 @@
 """Faults, in both modes: each ends in its documented state and the rest keeps running.
 
 One real system (tests/reliability/systems/faults.yaml) per mode, started as a subprocess
-(``tests.reliability.run_system``: validate → build_launcher → bringup, the path of
-``sugar run``) and observed from outside through ROS (``<node>/status``, /rosout,
+(``sugar run --no-live --trace``) and observed from outside through ROS (``<node>/status``, /rosout,
 /faults/seen), the trace file (JSON lines) and /proc. Every wait has a deadline; no test
 sleeps a fixed time to let something happen. The last test of each mode SIGKILLs the
 launcher and checks its children die too.
@@ -41,7 +40,7 @@ def env(request: pytest.FixtureRequest) -> Any:
     obs.serve_black_hole()
     run = None
     try:
-        run = SystemRun("faults.yaml", mode)
+        run = SystemRun("faults.yaml", mode, COMPONENTS)
         # seen from outside: every component beats with lifecycle_state ACTIVE
         t0 = time.monotonic() - 5.0
         for c in COMPONENTS:

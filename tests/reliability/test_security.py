@@ -29,8 +29,9 @@ SOURCES = sorted((ROOT / "sugarcoat").rglob("*.py")) + sorted((ROOT / "cli").rgl
 #: registry/description — a component type ``package.module:Class`` (BaseComponent checked
 #: before use); introspection/action_context — ROS interfaces ``pkg/msg|srv|action/Name``
 #: (only ``<pkg>.msg``/``.srv``/``.action`` modules); the package ``__init__``s and cli/app —
-#: fixed tables of their own submodules.
+#: fixed tables of their own submodules (through ``_lazy``).
 DYNAMIC_IMPORT_ALLOWED = {
+    "sugarcoat/_lazy.py",
     "sugarcoat/system/registry.py", "sugarcoat/launch/description.py",
     "sugarcoat/io/introspection.py", "sugarcoat/core/action_context.py",
     "sugarcoat/system/__init__.py", "sugarcoat/io/__init__.py", "sugarcoat/core/__init__.py",
