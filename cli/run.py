@@ -146,15 +146,24 @@ class _Display:
                 self._last[name] = row
                 print(f"[status] {name}: {info.lifecycle_state}, {info.health}, "
                       f"restarts {info.restarts}, {info.phase}", flush=True)
-        firings = self._firings()
         from sugarcoat.core.trace import TraceRecorder
 
-        total = TraceRecorder.shared().total
+        shared = TraceRecorder.shared()
+        total = shared.total
         new = total - self._seen_firings
-        for rec in firings[-new:] if new > 0 else []:
+        self._seen_firings = total
+        if new <= 0:
+            return
+        shown = shared.records()[-min(new, _MAX_EVENT_LINES):]
+        for rec in shown:
             print(f"[event] {rec.event} fired: {_short(rec.values)} -> {_outcomes(rec)}",
                   flush=True)
-        self._seen_firings = total
+        if new > len(shown):
+            print(f"[event] ... and {new - len(shown)} more firings (see --trace)", flush=True)
+
+
+#: event lines printed per tick off a terminal; the rest are counted (the trace has all)
+_MAX_EVENT_LINES = 20
 
 
 def _short(values: Any) -> str:

@@ -39,7 +39,8 @@ class ComponentSpec:
         fallbacks_obj: the live fallbacks object, launcher side only (never serialised):
             its ``on_giveup`` system actions run in the launcher when the process gives up.
         events: the events the component hosts (all their actions are its own), each
-            ``{"event": Event.to_dict(), "actions": [{"method": name, "kwargs": {}}]}``;
+            ``{"event": Event.to_dict(), "actions": [{"method": name, "kwargs": {}}],
+            "topic_aliases": {key: topic_name}}`` (aliases for ``${key.field}``);
             attached with ``add_event_actions`` when built (watched while ACTIVE).
     """
 
@@ -175,7 +176,8 @@ class ComponentSpec:
                     raise LaunchError(f"component {self.name!r} has no action {method!r}",
                                       path=f"components.{self.name}.events[{i}]",
                                       expected=sorted(registered), got=method)
-                actions.append(Action(getattr(node, method), kwargs=dict(a.get("kwargs") or {})))
+                actions.append(Action(getattr(node, method), kwargs=dict(a.get("kwargs") or {}),
+                                      topic_aliases=item.get("topic_aliases") or None))
             node.add_event_actions(event, actions)
 
 

@@ -19,6 +19,7 @@ Only this module of :mod:`sugarcoat.system` imports the runtime (lazily, in
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -333,10 +334,15 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
             acts = [_monitor_action(a, topics) for a in model.events[ep.name].do]
             launcher.on(events[ep.name], acts)
         else:
+            own = [{"method": a.method, "kwargs": dict(a.params)}
+                   for a in model.events[ep.name].do]
+            text = json.dumps([a["kwargs"] for a in own], default=str)
             hosted[ep.owner].append({
                 "event": events[ep.name].to_dict(),
-                "actions": [{"method": a.method, "kwargs": dict(a.params)}
-                            for a in model.events[ep.name].do],
+                "actions": own,
+                # ${key.field} live values name topic keys, as in the Monitor's actions
+                "topic_aliases": {k: t.name for k, t in topics.items()
+                                  if "${" + k in text},
             })
 
     components = []

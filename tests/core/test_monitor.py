@@ -198,7 +198,13 @@ def test_run_action_binds_system_actions_and_trace_file(ros, tmp_path):
     mon = ros.add(Monitor("mon_run", context=ros.context, trace_file=str(path),
                           events_actions={Event(trig, name="tf"): actions.log("fired")}))
     assert mon.run_action(actions.log("hello")) == "hello"
-    ros.publisher(ros.node("tf_src"), trig).publish(Float32(data=1.0))
+    pub = ros.publisher(ros.node("tf_src"), trig)
+    # the publisher has matched the Monitor's subscription; the reverse match may lag
+    # behind (discovery is asymmetric), so publish again until the first firing
+    for _ in range(20):
+        pub.publish(Float32(data=1.0))
+        if mon.trace.wait_for(1, timeout=0.5):
+            break
     assert mon.trace.wait_for(1, timeout=5)
     line = json.loads(path.read_text().splitlines()[0])
     assert line["event"] == "tf" and line["actions"][0]["action"] == "log" and line["ok"]

@@ -44,3 +44,43 @@ def test_build_attaches_the_hosted_events(ros_context) -> None:
 def test_unknown_hosted_action_is_a_launch_error(ros_context) -> None:
     with pytest.raises(LaunchError, match="no action 'destroy_node'"):
         _spec("destroy_node").build(context=ros_context)
+
+
+HOSTED_LIVE = """version: 1
+name: hosted_live
+topics:
+  level: {name: /hosted_battery_level, type: Float32}
+components:
+  battery:
+    type: demo.battery
+    outputs: [level]
+events:
+  refill:
+    when: level.data < 50.0
+    do: {action: battery.recharge, args: {level: "${level.data}"}}
+"""
+
+
+@pytest.mark.ros
+def test_hosted_live_value_by_topic_key(ros_context, tmp_path) -> None:
+    """``${level.data}`` names the topic *key* (``level``), not the topic's last name
+    segment (``hosted_battery_level``): a hosted action must resolve it like the Monitor's."""
+    from std_msgs.msg import Float32
+
+    from sugarcoat.system.build import build_launcher
+    from sugarcoat.system.validate import validate_file
+
+    path = tmp_path / "hosted_live.yaml"
+    path.write_text(HOSTED_LIVE)
+    result = validate_file(path)
+    assert result.ok(), [d.to_text() for d in result.diagnostics]
+    built = build_launcher(result.model, mode="threads")
+    (spec,) = built.launcher._components
+    assert spec.events, "refill is hosted by battery"
+    node = ComponentSpec.from_json(spec.to_json()).build(context=ros_context)
+    try:
+        ((event, actions),) = node._event_actions
+        assert actions[0]({"/hosted_battery_level": Float32(data=42.0)}) is True
+        assert node.level == pytest.approx(42.0)
+    finally:
+        node.destroy_node()
