@@ -1,5 +1,7 @@
 """Helpers for tests and benchmarks of Sugarcoat systems (no rclpy at import).
 
+Process helpers read /proc (Linux): :func:`pid_alive`, :func:`children_of`,
+:func:`descendants`, :func:`proc_state`; :func:`wait_until` polls a predicate with a deadline.
 :func:`isolate_ros` gives the calling process a ROS domain that no other process on this
 machine using the same helper holds, and limits discovery to localhost, so that parallel
 test sessions, pytest workers and benchmarks never see each other's nodes.
@@ -11,9 +13,20 @@ import fcntl
 import os
 import random
 import tempfile
-from typing import IO
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import IO, Any
 
-__all__ = ["isolate_ros", "claim_ros_domain"]
+__all__ = [
+    "isolate_ros",
+    "claim_ros_domain",
+    "wait_until",
+    "proc_state",
+    "pid_alive",
+    "children_of",
+    "descendants",
+]
 
 _HELD: list[IO[str]] = []  # open lock files: the claims, held for the process' life
 
@@ -55,3 +68,59 @@ def isolate_ros(log_dir: str | None = None) -> int:
         "ROS_LOG_DIR", log_dir or os.path.join(tempfile.gettempdir(), "sugarcoat-ros-logs"))
     os.environ.setdefault("HOME", tempfile.gettempdir())
     return domain
+
+
+def wait_until(pred: Callable[[], Any], timeout: float, period: float = 0.01) -> Any:
+    """Poll ``pred`` until it returns something truthy or ``timeout`` s pass.
+
+    Returns:
+        The last value of ``pred()`` (falsy on a timeout).
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        value = pred()
+        if value or time.monotonic() >= deadline:
+            return value
+        time.sleep(period)
+
+
+def _stat_fields(pid: int) -> list[str] | None:
+    """The fields of /proc/<pid>/stat after the command name, None when gone."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return stat.rsplit(")", 1)[1].split()
+
+
+def proc_state(pid: int) -> str:
+    """The /proc state letter (R, S, T, Z...) of ``pid``, ``""`` when it is gone."""
+    fields = _stat_fields(pid)
+    return fields[0] if fields else ""
+
+
+def pid_alive(pid: int) -> bool:
+    """True while ``pid`` exists and is not a zombie."""
+    return proc_state(pid) not in ("", "Z", "X")
+
+
+def children_of(pid: int) -> list[int]:
+    """Live (non-zombie) processes whose parent is ``pid``."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            fields = _stat_fields(int(entry))
+            if fields and int(fields[1]) == pid and fields[0] not in ("Z", "X"):
+                out.append(int(entry))
+    return out
+
+
+def descendants(pid: int) -> list[int]:
+    """Every live descendant of ``pid`` (children first)."""
+    out: list[int] = []
+    todo = [pid]
+    while todo:
+        kids = children_of(todo.pop())
+        out.extend(kids)
+        todo.extend(kids)
+    return out

@@ -139,6 +139,18 @@ class DependencyGraph:
         done = set(stopped)
         return all(d in done for d in self.dependents[name])
 
+    def closure(self, wanted: Iterable[str]) -> set[str]:
+        """``wanted`` plus everything it depends on, transitively (compose semantics)."""
+        out: set[str] = set()
+        stack = list(wanted)
+        while stack:
+            name = stack.pop()
+            if name in out:
+                continue
+            out.add(name)
+            stack.extend(self.depends_on[name])
+        return out
+
     def subset(self, names: Iterable[str]) -> DependencyGraph:
         """The graph restricted to ``names`` (edges to others dropped)."""
         keep = [n for n in self.names if n in set(names)]

@@ -27,7 +27,7 @@ from sugarcoat.launch.lifecycle_driver import RemoteDriver
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
-from sugarcoat.launch.sequencing import activation_closure, bring_up, shut_down, take_down
+from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 from sugarcoat.launch.supervisor import Supervisor
 
 __all__ = ["ProcessesBackend"]
@@ -148,7 +148,7 @@ class ProcessesBackend:
     def start(self, graph: DependencyGraph, to_activate: list[str], timeout: float,
               abort: Any = None) -> dict[str, float]:
         """Spawn every child at once, then configure/activate in dependency order."""
-        targets = activation_closure(graph, to_activate)
+        targets = graph.closure(to_activate)
         self.supervisor.start_all()
 
         def check() -> LaunchError | None:

@@ -23,25 +23,12 @@ from sugarcoat.errors import ActivationTimeoutError, LaunchError
 from sugarcoat.launch.lifecycle_driver import LifecycleDriver
 from sugarcoat.launch.ordering import DependencyGraph
 
-__all__ = ["bring_up", "take_down", "shut_down", "activation_closure"]
+__all__ = ["bring_up", "take_down", "shut_down"]
 
 _log = logging.getLogger("sugarcoat.launch.sequencing")
 _TRANSITION_STATES = frozenset(
     {"configuring", "activating", "deactivating", "cleaningup", "shuttingdown",
      "errorprocessing"})
-
-
-def activation_closure(graph: DependencyGraph, wanted: Iterable[str]) -> set[str]:
-    """``wanted`` plus everything it depends on, transitively (compose semantics)."""
-    out: set[str] = set()
-    stack = list(wanted)
-    while stack:
-        name = stack.pop()
-        if name in out:
-            continue
-        out.add(name)
-        stack.extend(graph.depends_on[name])
-    return out
 
 
 def bring_up(
@@ -73,7 +60,7 @@ def bring_up(
             state it was stuck in.
         LaunchError: a transition failed, or ``abort`` returned an error.
     """
-    targets = activation_closure(graph, to_activate)
+    targets = graph.closure(to_activate)
     deadline = time.monotonic() + timeout
     wake = threading.Condition()
     phase: dict[str, str] = dict.fromkeys(graph.names, "configuring")

@@ -100,31 +100,21 @@ def select_components(model: SystemFile, only: Iterable[str] | None) -> list[str
             f"--only names unknown components: {', '.join(unknown)}",
             expected=names, got=unknown, hint="use component names of the system file",
         )
-    keep: set[str] = set()
-    stack = list(wanted)
-    while stack:
-        name = stack.pop()
-        if name in keep:
-            continue
-        keep.add(name)
-        stack.extend(model.components[name].depends_on)
+    keep = _graph(model, names).closure(wanted)
     return [n for n in names if n in keep]
 
 
+def _graph(model: SystemFile, names: list[str]) -> Any:
+    from sugarcoat.launch.ordering import DependencyGraph  # pure: no rclpy
+
+    return DependencyGraph(names, {n: model.components[n].depends_on for n in names})
+
+
 def _waves(model: SystemFile, names: list[str]) -> list[list[str]]:
-    """Activation waves: each wave depends only on earlier ones (Kahn, file order kept)."""
-    remaining = {n: set(model.components[n].depends_on) & set(names) for n in names}
-    waves: list[list[str]] = []
-    done: set[str] = set()
-    while remaining:
-        wave = [n for n in names if n in remaining and remaining[n] <= done]
-        if not wave:  # validation rejects cycles; be safe anyway
-            raise SystemFileError("depends_on forms a cycle", got=sorted(remaining))
-        waves.append(wave)
-        done.update(wave)
-        for n in wave:
-            del remaining[n]
-    return waves
+    """Activation waves: each wave depends only on earlier ones (file order kept)."""
+    kept = set(names)
+    graph = _graph(model, list(model.components)).subset(kept)
+    return graph.levels()
 
 
 def _action_components(action: ActionSpec) -> set[str]:

@@ -21,6 +21,8 @@ from typing import Any
 
 import pytest
 
+from sugarcoat.testing import children_of, pid_alive
+
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples" / "systems"
 SUGAR = str(Path(sys.executable).with_name("sugar"))
@@ -133,29 +135,6 @@ class _Observer:
         self.ctx.try_shutdown()
 
 
-def _children_of(pid: int) -> list[int]:
-    out = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            stat = (entry / "stat").read_text()
-        except OSError:
-            continue
-        ppid = int(stat.rsplit(")", 1)[1].split()[1])
-        if ppid == pid:
-            out.append(int(entry.name))
-    return out
-
-
-def _alive(pid: int) -> bool:
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat.rsplit(")", 1)[1].split()[0] != "Z"
-
-
 @pytest.mark.parametrize("example", sorted(CASES))
 def test_example_runs_and_its_events_fire(example: str, tmp_path: Path) -> None:
     mode, checks, traced = CASES[example]
@@ -173,11 +152,11 @@ def test_example_runs_and_its_events_fire(example: str, tmp_path: Path) -> None:
         ok = False
         deadline = time.monotonic() + 30
         while time.monotonic() < deadline and proc.poll() is None:
-            children.update(_children_of(proc.pid))
+            children.update(children_of(proc.pid))
             if observer.wait_all(0.5, proc):
                 ok = True
                 break
-        children.update(_children_of(proc.pid))
+        children.update(children_of(proc.pid))
         proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=30)
     finally:
@@ -192,6 +171,6 @@ def test_example_runs_and_its_events_fire(example: str, tmp_path: Path) -> None:
     fired = {r["event"] for r in records}
     assert set(traced) <= fired, (fired, out[-2000:])
     deadline = time.monotonic() + 5
-    while time.monotonic() < deadline and any(_alive(c) for c in children):
+    while time.monotonic() < deadline and any(pid_alive(c) for c in children):
         time.sleep(0.05)
-    assert [c for c in children if _alive(c)] == []
+    assert [c for c in children if pid_alive(c)] == []

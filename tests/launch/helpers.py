@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import os
-import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+from sugarcoat.testing import children_of, pid_alive, proc_state, wait_until
 
 __all__ = [
     "wait_until", "pid_alive", "proc_state", "children_of", "read_records", "REPO",
@@ -15,49 +14,6 @@ __all__ = [
 
 REPO = Path(__file__).resolve().parents[2]
 TEST_NODE = "tests.launch.components:TestNode"
-
-
-def wait_until(pred: Callable[[], Any], timeout: float, period: float = 0.01) -> Any:
-    """Poll ``pred`` until truthy or ``timeout``; returns the last value."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = pred()
-        if value or time.monotonic() >= deadline:
-            return value
-        time.sleep(period)
-
-
-def pid_alive(pid: int) -> bool:
-    """True while ``pid`` exists and is not a zombie."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat.rsplit(")", 1)[1].split()[0] != "Z"
-
-
-def proc_state(pid: int) -> str:
-    """The /proc state letter (R, S, T, Z...) or '' when gone."""
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return ""
-
-
-def children_of(pid: int) -> list[int]:
-    """Live processes whose parent is ``pid``."""
-    out = []
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            stat = Path(f"/proc/{entry}/stat").read_text()
-        except OSError:
-            continue
-        fields = stat.rsplit(")", 1)[1].split()
-        if int(fields[1]) == pid and fields[0] != "Z":
-            out.append(int(entry))
-    return out
 
 
 def spec(name: str, **config: Any) -> Any:

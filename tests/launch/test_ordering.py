@@ -6,7 +6,6 @@ import pytest
 
 from sugarcoat.errors import DependencyCycleError, LaunchError
 from sugarcoat.launch.ordering import DependencyGraph
-from sugarcoat.launch.sequencing import activation_closure
 
 
 def test_order_respects_dependencies_and_declaration():
@@ -58,8 +57,8 @@ def test_unknown_dependency_and_duplicates():
 
 def test_activation_closure_adds_dependencies():
     g = DependencyGraph(["a", "b", "c", "d"], {"c": ["b"], "b": ["a"]})
-    assert activation_closure(g, ["c"]) == {"a", "b", "c"}
-    assert activation_closure(g, ["d"]) == {"d"}
+    assert g.closure(["c"]) == {"a", "b", "c"}
+    assert g.closure(["d"]) == {"d"}
 
 
 def test_long_chain_is_not_recursive():

@@ -8,10 +8,10 @@ import os
 import signal
 import subprocess
 import sys
-import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+from sugarcoat.testing import children_of, descendants, pid_alive, proc_state, wait_until
 
 __all__ = [
     "SUGAR", "SYSTEMS", "wait_until", "pid_alive", "proc_state", "children_of",
@@ -20,56 +20,6 @@ __all__ = [
 
 SUGAR = str(Path(sys.executable).with_name("sugar"))
 SYSTEMS = Path(__file__).resolve().parent / "systems"
-
-
-def wait_until(pred: Callable[[], Any], timeout: float, period: float = 0.02) -> Any:
-    """Poll ``pred`` until truthy or ``timeout`` s; returns the last value."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = pred()
-        if value or time.monotonic() >= deadline:
-            return value
-        time.sleep(period)
-
-
-def _stat_fields(pid: int) -> list[str] | None:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except (OSError, IndexError):
-        return None
-
-
-def proc_state(pid: int) -> str:
-    """The /proc state letter (R, S, T, Z...) or '' when gone."""
-    fields = _stat_fields(pid)
-    return fields[0] if fields else ""
-
-
-def pid_alive(pid: int) -> bool:
-    """True while ``pid`` exists and is not a zombie."""
-    return proc_state(pid) not in ("", "Z", "X")
-
-
-def children_of(pid: int) -> list[int]:
-    """Live (non-zombie) processes whose parent is ``pid``."""
-    out = []
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            fields = _stat_fields(int(entry))
-            if fields and int(fields[1]) == pid and fields[0] not in ("Z", "X"):
-                out.append(int(entry))
-    return out
-
-
-def descendants(pid: int) -> list[int]:
-    """Every live descendant of ``pid`` (children first)."""
-    out: list[int] = []
-    todo = [pid]
-    while todo:
-        kids = children_of(todo.pop())
-        out.extend(kids)
-        todo.extend(kids)
-    return out
 
 
 def rss_kb(pid: int) -> int:
