@@ -6,6 +6,7 @@ import json
 from typing import Annotated
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 from sugarcoat.cli._output import OutputFormat, console, exit_with
 
@@ -13,6 +14,10 @@ __all__ = ["types", "register"]
 
 
 def _summary(cls: type) -> str:
+    """The Python data a type decodes to and converts from."""
+    form = getattr(cls, "python_form", None)
+    if callable(form):
+        return str(form())
     doc = (cls.__doc__ or "").strip()
     return doc.splitlines()[0] if doc else ""
 
@@ -34,7 +39,7 @@ def types(
     table.add_column("ROS type")
     table.add_column("Python data")
     for row in rows:
-        table.add_row(*row)
+        table.add_row(*(escape(cell) for cell in row))  # `[x, y, z]` is not rich markup
     console().print(table)
     exit_with(0)
 
