@@ -23,6 +23,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -32,6 +33,8 @@ __all__ = ["main", "set_parent_death_signal", "load_description_text"]
 PR_SET_PDEATHSIG = 1
 EXIT_USAGE = 2
 EXIT_BUILD = 3
+#: seconds a finalized component keeps serving, so the reply to `shutdown` is delivered
+FINALIZED_DRAIN_S = 0.3
 
 
 def set_parent_death_signal(sig: int = signal.SIGKILL) -> bool:
@@ -116,6 +119,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         executor.add_node(node)
         logger = node.get_logger()
         checks = 0
+        drain_until: float | None = None
         while not stop.is_set() and rclpy.ok():
             try:
                 executor.spin_once(timeout_sec=0.25)
@@ -130,7 +134,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                     continue
                 logger.error(f"uncaught exception in a callback: {exc!r}")
             if _lifecycle_label(node) == "finalized":
-                break
+                # the reply to the launcher's `shutdown` request is written but perhaps not
+                # yet delivered (reliable DDS): serve a little longer before the node goes
+                if drain_until is None:
+                    drain_until = time.monotonic() + FINALIZED_DRAIN_S
+                elif time.monotonic() >= drain_until:
+                    break
             checks += 1
             if parent is not None and checks % 8 == 0 and os.getppid() != parent:
                 break

@@ -7,8 +7,10 @@ wakes every ``poll_period`` (50 ms) to poll exits, check heartbeats, and run due
 it never blocks on ROS. Lifecycle work after a respawn is handed to the launcher through
 ``on_respawned``.
 
-A child is *hung* when it has sent at least one status heartbeat since it was (re)armed
-and then nothing for ``hang_timeout`` seconds, and it is either stopped (SIGSTOP) or fails
+A child is *hung* when it has sent at least one status heartbeat since it was spawned
+(components without a status topic are never taken for hung) and then nothing for
+``hang_timeout`` seconds (counted from its last heartbeat, or from the arming of hang
+detection when none came since), and it is either stopped (SIGSTOP) or fails
 the ``confirm_hang`` probe (a deadlock); it is SIGKILLed and handled as a failure.
 Children run in their own session, so a terminal's Ctrl-C reaches only the launcher, which
 then shuts them down in order.
@@ -56,7 +58,9 @@ class ChildProcess:
     last_hung: bool = False
     killed: bool = False  # we SIGKILLed it (shm files may be left)
     expect_heartbeat: bool = False
-    hb_baseline: int = 0
+    hb_baseline: int = 0  # heartbeats counted when hang detection was (re)armed
+    hb_spawn: int = 0  # heartbeats counted when this incarnation was spawned
+    armed_at: float | None = None  # when hang detection was (re)armed
     desc_file: str | None = None
     probe: Future[bool] | None = None  # a pending hang confirmation
     probe_count: int = 0  # heartbeats seen when the probe was sent
@@ -141,6 +145,7 @@ class Supervisor:
             child = self.children[name]
             child.expect_heartbeat = expect
             child.hb_baseline = self._hb(name)[0]
+            child.armed_at = time.monotonic()
             if expect and child.phase == "starting":
                 child.phase = "running"
 
@@ -303,7 +308,7 @@ class Supervisor:
         child.killed = False
         child.restart_at = None
         child.expect_heartbeat = False
-        child.hb_baseline = self._hb(child.name)[0]
+        child.hb_baseline = child.hb_spawn = self._hb(child.name)[0]
         child.history.append({"event": "spawn", "pid": child.proc.pid, "t": child.spawned_at})
         return child.proc.pid
 
@@ -373,21 +378,31 @@ class Supervisor:
             probe, child.probe = child.probe, None
             confirmed = probe.exception() is None and bool(probe.result())
             if not confirmed or count > child.probe_count:
-                child.hb_baseline = count  # alive after all: re-armed by its next heartbeat
+                child.hb_baseline = count  # alive after all: re-armed from now on
+                child.armed_at = now
                 return
-        elif count > child.hb_baseline and last is not None and now - last > self.hang_timeout:
+        elif count > child.hb_spawn and now - self._silent_since(child, count, last) \
+                > self.hang_timeout:
             if _proc_state(proc.pid) not in ("T", "t") and self._confirm_hang is not None:
                 child.probe_count = count
                 child.probe = self._confirm_hang(child.name)
                 return
         else:
             return
-        silent = now - last if last is not None else float("nan")
+        silent = now - self._silent_since(child, count, last)
         _log.warning("component %s is hung (no heartbeat for %.2f s): SIGKILL pid %d",
                      child.name, silent, proc.pid)
         child.last_hung = True
         child.killed = True
         self._kill(proc, signal.SIGKILL)
+
+    @staticmethod
+    def _silent_since(child: ChildProcess, count: int, last: float | None) -> float:
+        """Since when ``child`` has been silent: its last heartbeat, or — when none came
+        since hang detection was armed (it may have hung right then) — the arming time."""
+        if count > child.hb_baseline and last is not None:
+            return last
+        return child.armed_at if child.armed_at is not None else time.monotonic()
 
     @staticmethod
     def _kill(proc: subprocess.Popen[bytes] | None, sig: int) -> None:

@@ -53,11 +53,25 @@ def test_main_writes_the_schema(tmp_path: Path) -> None:
     assert json.loads(out.read_text()) == system_schema()
 
 
-@pytest.mark.parametrize("path", CASES, ids=lambda p: p.name)
-def test_fast_validator_agrees_with_the_committed_schema(path: Path) -> None:
-    doc, _ = load_document(path)
-    if doc is None or not isinstance(doc.data, dict):
-        pytest.skip("does not parse")
+def _parsed_cases() -> list[tuple[Path, object]]:
+    """The case files that parse to a map (the schema stage only sees those)."""
+    out = []
+    for path in CASES:
+        doc, _ = load_document(path)
+        if doc is not None and isinstance(doc.data, dict):
+            out.append((path, doc))
+    return out
+
+
+PARSED = _parsed_cases()
+
+
+def test_most_cases_reach_the_schema_stage() -> None:
+    assert len(PARSED) >= len(CASES) - 10
+
+
+@pytest.mark.parametrize(("path", "doc"), PARSED, ids=[p.name for p, _ in PARSED])
+def test_fast_validator_agrees_with_the_committed_schema(path: Path, doc: object) -> None:
     slow = jsonschema.Draft202012Validator(system_schema())
 
     def key(e: jsonschema.ValidationError) -> tuple:
