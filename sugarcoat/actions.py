@@ -408,8 +408,24 @@ def _log(ctx: ActionContext, msg: Any, level: str = "info", logger_name: str | N
          ) -> str:
     logger = ctx.logger if logger_name is None else ctx.logger.get_child(logger_name)
     text = str(msg)
-    getattr(logger, _LEVELS[level])(text)
+    _emit_log(logger, _LEVELS[level], text)
     return text
+
+
+def _emit_log(logger: Any, level: str, text: str) -> None:
+    """One call site per severity: rclpy binds a call site to the first severity used there
+    ("Logger severity cannot be changed between calls"), so ``getattr(logger, level)``
+    from one line fails as soon as two events log at different levels."""
+    if level == "debug":
+        logger.debug(text)
+    elif level == "info":
+        logger.info(text)
+    elif level == "warning":
+        logger.warning(text)
+    elif level == "error":
+        logger.error(text)
+    else:
+        logger.fatal(text)
 
 
 @_factory(_log)

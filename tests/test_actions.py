@@ -292,6 +292,24 @@ def test_log_reaches_rosout(ros, ctx):
         actions.log("x", level="loud")
 
 
+def test_log_at_several_levels_on_one_logger(ros, ctx):
+    """rclpy binds a call site to one severity: each level must work after another one."""
+    got = []
+    ros.node("a_rosout_levels").create_subscription(Log, "/rosout", lambda m: got.append(m), 50)
+
+    def probe_seen() -> bool:
+        ctx.logger.info("probe levels")
+        return any(m.msg == "probe levels" for m in got)
+
+    assert wait_until(probe_seen, interval=0.05)
+    for level, expected in [("warn", Log.WARN), ("info", Log.INFO), ("error", Log.ERROR),
+                            ("info", Log.INFO), ("warn", Log.WARN)]:
+        text = f"level {level} {len(got)}"
+        assert run(actions.log(text, level=level), ctx) == text
+        assert wait_until(lambda t=text: any(m.msg == t for m in got))
+        assert next(m for m in got if m.msg == text).level == expected
+
+
 def test_system_action_unbound_raises():
     with pytest.raises(ActionError, match="not bound"):
         actions.log("x")()

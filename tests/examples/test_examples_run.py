@@ -62,6 +62,8 @@ CASES: dict[str, tuple[str | None, list[tuple[str, str, Callable[[Any], bool], s
          "still_low recharged the battery"),
         ("/rosout", "rcl_interfaces/msg/Log", lambda m: "watcher says" in m.msg,
          "alert_raised logged the watcher's alert"),
+        ("/rosout", "rcl_interfaces/msg/Log", lambda m: "recharged after" in m.msg,
+         "still_low logged after the recharge (info after a warn line: one logger)"),
     ], ["still_low", "alert_raised"]),
     "self_healing.yaml": (None, [
         ("/rosout", "rcl_interfaces/msg/Log", lambda m: "flaky publishes" in m.msg,
@@ -170,6 +172,8 @@ def test_example_runs_and_its_events_fire(example: str, tmp_path: Path) -> None:
     records = [json.loads(line) for line in trace.read_text().splitlines() if line.strip()]
     fired = {r["event"] for r in records}
     assert set(traced) <= fired, (fired, out[-2000:])
+    failed = [(r["event"], a) for r in records for a in r["actions"] if not a["ok"]]
+    assert failed == [], failed  # every action of every firing succeeded
     deadline = time.monotonic() + 5
     while time.monotonic() < deadline and any(pid_alive(c) for c in children):
         time.sleep(0.05)
