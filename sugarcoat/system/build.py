@@ -251,6 +251,19 @@ def _monitor_action(a: ActionSpec, topics: Mapping[str, Any]) -> Any:
     return actions.build_action(a.action, params, topics=topics)
 
 
+def _launcher_giveup(comp: ComponentSpec, topics: Mapping[str, Any]) -> Any:
+    """The ``on_giveup`` system actions the Launcher runs itself when a component process
+    has spent its restart budget (the process is gone: its own methods cannot run)."""
+    giveup = comp.fallbacks.on_giveup if comp.fallbacks is not None else None
+    acts = [_monitor_action(a, topics) for a in giveup.do if not a.is_component_method] \
+        if giveup is not None else []
+    if not acts:
+        return None
+    from sugarcoat.core.fallbacks import ComponentFallbacks, Fallback
+
+    return ComponentFallbacks(on_giveup=Fallback(acts))
+
+
 def _config_file(model: SystemFile, comp: ComponentSpec) -> str | None:
     if not comp.config_file:
         return None
@@ -353,6 +366,7 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
         )
         if hosted[cp.name]:
             desc.events = hosted[cp.name]
+        desc.fallbacks_obj = _launcher_giveup(comp, topics)
         components.append(desc)
     launcher.add_pkg(
         components,
