@@ -9,23 +9,17 @@ checks the exit status, the trace file and that no process is left behind.
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import threading
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from sugarcoat.testing import children_of, pid_alive
+from sugarcoat.testing import pid_alive, wait_until
+from tests.examples.observe import run_and_observe
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples" / "systems"
-SUGAR = str(Path(sys.executable).with_name("sugar"))
 
 
 def _float(value: float) -> Callable[[Any], bool]:
@@ -74,107 +68,24 @@ CASES: dict[str, tuple[str | None, list[tuple[str, str, Callable[[Any], bool], s
 }
 
 
-class _Observer:
-    """A plain rclpy node recording which predicates have held."""
-
-    def __init__(self, checks: list[tuple[str, str, Callable[[Any], bool], str]]) -> None:
-        import rclpy
-        from rclpy.context import Context
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
-
-        from sugarcoat.io.introspection import msg_class_from_name
-
-        self.ctx = Context()
-        rclpy.init(context=self.ctx)
-        self.node = rclpy.create_node("example_observer", context=self.ctx)
-        self.seen: dict[str, bool] = {what: False for *_, what in checks}
-        self.lock = threading.Lock()
-        for topic, type_name, pred, what in checks:
-            cls = msg_class_from_name(type_name)
-            # /rosout keeps its history for late joiners (transient local, like rqt_console)
-            durability = (QoSDurabilityPolicy.TRANSIENT_LOCAL if topic == "/rosout"
-                          else QoSDurabilityPolicy.VOLATILE)
-            qos = QoSProfile(depth=1000 if topic == "/rosout" else 100,
-                             reliability=QoSReliabilityPolicy.RELIABLE, durability=durability)
-
-            def cb(msg: Any, pred: Callable[[Any], bool] = pred, what: str = what) -> None:
-                try:
-                    ok = bool(pred(msg))
-                except Exception:
-                    ok = False
-                if ok:
-                    with self.lock:
-                        self.seen[what] = True
-
-            self.node.create_subscription(cls, topic, cb, qos)
-        self.executor = SingleThreadedExecutor(context=self.ctx)
-        self.executor.add_node(self.node)
-        self._stop = threading.Event()
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _spin(self) -> None:
-        while not self._stop.is_set():
-            self.executor.spin_once(timeout_sec=0.1)
-
-    def wait_all(self, timeout: float, proc: subprocess.Popen[str]) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            with self.lock:
-                if all(self.seen.values()):
-                    return True
-            if proc.poll() is not None:
-                return False
-            time.sleep(0.05)
-        return False
-
-    def close(self) -> None:
-        self._stop.set()
-        self.thread.join(timeout=5)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self.ctx.try_shutdown()
-
-
 @pytest.mark.parametrize("example", sorted(CASES))
 def test_example_runs_and_its_events_fire(example: str, tmp_path: Path) -> None:
     mode, checks, traced = CASES[example]
     path = EXAMPLES / example
     assert path.exists(), f"missing example {example}"
     trace = tmp_path / "trace.jsonl"
-    argv = [SUGAR, "run", str(path), "--no-live", "--trace", str(trace), "--duration", "40"]
+    argv = [str(path), "--no-live", "--trace", str(trace), "--duration", "40"]
     if mode:
         argv += ["--mode", mode]
-    observer = _Observer(checks)
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=dict(os.environ))
-    children: set[int] = set()
-    try:
-        ok = False
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline and proc.poll() is None:
-            children.update(children_of(proc.pid))
-            if observer.wait_all(0.5, proc):
-                ok = True
-                break
-        children.update(children_of(proc.pid))
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
-        observer.close()
-    assert ok, f"not observed: {[w for w, s in observer.seen.items() if not s]}\n{out[-3000:]}"
-    assert proc.returncode == 0, out[-3000:]
+    run = run_and_observe(argv, checks)
+    out = run.output
+    assert run.observed, run.why()
+    assert run.returncode == 0, out[-3000:]
     assert "Traceback" not in out
     records = [json.loads(line) for line in trace.read_text().splitlines() if line.strip()]
     fired = {r["event"] for r in records}
     assert set(traced) <= fired, (fired, out[-2000:])
     failed = [(r["event"], a) for r in records for a in r["actions"] if not a["ok"]]
     assert failed == [], failed  # every action of every firing succeeded
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline and any(pid_alive(c) for c in children):
-        time.sleep(0.05)
-    assert [c for c in children if pid_alive(c)] == []
+    wait_until(lambda: not any(pid_alive(c) for c in run.children), 5.0)
+    assert [c for c in run.children if pid_alive(c)] == []

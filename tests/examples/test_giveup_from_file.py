@@ -8,15 +8,9 @@ while the other component keeps running.
 
 from __future__ import annotations
 
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
-from tests.examples.test_examples_run import _Observer
-
-SUGAR = str(Path(sys.executable).with_name("sugar"))
+from tests.examples.observe import run_and_observe
 
 SYSTEM = """\
 version: 1
@@ -46,27 +40,13 @@ components:
 def test_on_giveup_of_a_system_file_runs_in_the_launcher(tmp_path: Path) -> None:
     path = tmp_path / "crashy.yaml"
     path.write_text(SYSTEM)
-    observer = _Observer([
+    run = run_and_observe([str(path), "--no-live", "--duration", "40"], [
         ("/rosout", "rcl_interfaces/msg/Log", lambda m: m.msg == "crasher gave up",
          "on_giveup log"),
         ("/crash_alerts", "std_msgs/msg/String", lambda m: m.data == "crasher is gone",
          "on_giveup publish_message"),
         ("/steady_level", "std_msgs/msg/Float32", lambda m: True, "steady keeps running"),
     ])
-    proc = subprocess.Popen([SUGAR, "run", str(path), "--no-live", "--duration", "40"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        ok = False
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline and proc.poll() is None and not ok:
-            ok = observer.wait_all(0.5, proc)
-        proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=30)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate()
-        observer.close()
-    assert ok, f"not observed: {[w for w, s in observer.seen.items() if not s]}\n{out[-3000:]}"
-    assert proc.returncode == 0, out[-3000:]
-    assert "gave up: crasher" in out
+    assert run.observed, run.why()
+    assert run.returncode == 0, run.output[-3000:]
+    assert "gave up: crasher" in run.output
