@@ -134,6 +134,11 @@ def _value(slot: Any, value: Any, path: tuple[str | int, ...]) -> Any:
         if "\x00" in value:
             raise _fail("a ROS string cannot contain NUL characters (it would be cut there)",
                         path, got=value)
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError as err:  # a lone surrogate: not serialisable
+            raise _fail(f"not encodable as UTF-8 ({err.reason} at {err.start})", path,
+                        got=value) from None
         limit = getattr(slot, "maximum_size", None)
         if limit is not None and len(value) > limit:
             raise _fail(f"string longer than {limit}", path, expected=f"<= {limit} chars",

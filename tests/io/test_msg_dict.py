@@ -95,6 +95,9 @@ def test_strings() -> None:
     with pytest.raises(MessageConversionError) as err:
         msg_from_dict(UnboundedSequences, {"string_values": ["ok", "a\x00b"]})
     assert err.value.path == "string_values[1]" and "NUL" in err.value.message
+    with pytest.raises(MessageConversionError) as err:  # rclpy could not serialise it
+        msg_from_dict(UnboundedSequences, {"string_values": ["\ud800"]})
+    assert err.value.path == "string_values[0]" and "UTF-8" in err.value.message
 
 
 def test_sequences() -> None:
@@ -248,7 +251,9 @@ _basic = st.fixed_dictionaries(
 
 @settings(max_examples=60, deadline=None)
 @given(basic=_basic, seq=st.lists(st.integers(-(2**31), 2**31 - 1), max_size=20),
-       names=st.lists(st.text(st.characters(exclude_characters="\x00"), max_size=8),
+       # NUL and lone surrogates are refused (tested above): not in the generated strings
+       names=st.lists(st.text(st.characters(exclude_characters="\x00",
+                                            exclude_categories=("Cs",)), max_size=8),
                       max_size=4))
 def test_dict_msg_dict_identity(basic: dict, seq: list[int], names: list[str]) -> None:
     data = {"int32_values": seq, "string_values": names, "basic_types_values": [basic]}
