@@ -28,6 +28,7 @@ failure (the fallbacks then run) — it never kills the process.
 
 from __future__ import annotations
 
+import threading
 import traceback
 import typing
 from collections.abc import Mapping, Sequence
@@ -52,6 +53,8 @@ from .status import Status, StatusPublisher
 __all__ = ["BaseComponent"]
 
 _SUCCESS = TransitionCallbackReturn.SUCCESS
+#: seconds deactivate/cleanup wait for a running ``_execution_step`` before going on anyway
+STEP_STOP_WAIT_S = 2.0
 _FAILURE = TransitionCallbackReturn.FAILURE
 _LEVELS = {
     "debug": LoggingSeverity.DEBUG,
@@ -165,6 +168,9 @@ class BaseComponent(LifecycleActions, LifecycleNode):
             LifecycleNode.destroy_node(self)  # do not leak the half-built node
             raise
         self._runner: RunTypeRunner | None = None
+        # held by each step; stopping the run type waits (bounded) for a running step, so
+        # a deactivate/cleanup from another thread never destroys what a step is using
+        self._step_lock = threading.RLock()
         self._event_actions: list[tuple[Any, Any]] = []
         self._event_watcher: Any = None
         self._apply_log_level()
@@ -327,9 +333,15 @@ class BaseComponent(LifecycleActions, LifecycleNode):
         if self._event_watcher is not None:
             self._event_watcher.stop()
             self._event_watcher = None
-        if self._runner is not None:
-            self._runner.stop()
-            self._runner = None
+        # a step stuck for good (a hung driver) must not block the shutdown: bounded wait
+        locked = self._step_lock.acquire(timeout=STEP_STOP_WAIT_S)
+        try:
+            if self._runner is not None:
+                self._runner.stop()
+                self._runner = None
+        finally:
+            if locked:
+                self._step_lock.release()
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         def steps() -> None:
@@ -418,16 +430,20 @@ class BaseComponent(LifecycleActions, LifecycleNode):
         self.health_status.set_fail_component([self.get_name()], msg=text)
 
     def _guarded_step(self) -> None:
-        try:
-            self._execution_step()
-        except Exception as exc:  # noqa: BLE001 - the fallbacks handle it
-            self._report_exception("_execution_step", exc)
+        with self._step_lock:
+            if self._runner is None:  # stopped while this timer call was waiting
+                return
+            try:
+                self._execution_step()
+            except Exception as exc:  # noqa: BLE001 - the fallbacks handle it
+                self._report_exception("_execution_step", exc)
 
     def _on_input(self, topic_name: str, msg: Any) -> None:
         if self.run_type is ComponentRunType.EVENT and self._runner is not None:
-            if self._runner.running:
-                self.triggering_topic = topic_name
-                self._execution_step()
+            with self._step_lock:
+                if self._runner is not None and self._runner.running:
+                    self.triggering_topic = topic_name
+                    self._execution_step()
 
     def _guarded_service(self, request: Any, response: Any) -> Any:
         try:
