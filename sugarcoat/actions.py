@@ -31,6 +31,7 @@ from typing import Any
 
 from sugarcoat.core.action import FACTORY_ATTR, Action, ActionContext, system_action
 from sugarcoat.errors import ActionError
+from sugarcoat.logs import LOG_LEVELS, log_at
 
 __all__ = [
     "SYSTEM_ACTIONS",
@@ -52,8 +53,7 @@ __all__ = [
     "update_parameters",
 ]
 
-_LEVELS = {"debug": "debug", "info": "info", "warn": "warning", "warning": "warning",
-           "error": "error", "fatal": "fatal"}
+_LEVELS = LOG_LEVELS
 
 
 def _factory(impl: Callable[..., Any]) -> Callable[[Callable[..., Action]], Callable[..., Action]]:
@@ -408,24 +408,8 @@ def _log(ctx: ActionContext, msg: Any, level: str = "info", logger_name: str | N
          ) -> str:
     logger = ctx.logger if logger_name is None else ctx.logger.get_child(logger_name)
     text = str(msg)
-    _emit_log(logger, _LEVELS[level], text)
+    log_at(logger, level, text)
     return text
-
-
-def _emit_log(logger: Any, level: str, text: str) -> None:
-    """One call site per severity: rclpy binds a call site to the first severity used there
-    ("Logger severity cannot be changed between calls"), so ``getattr(logger, level)``
-    from one line fails as soon as two events log at different levels."""
-    if level == "debug":
-        logger.debug(text)
-    elif level == "info":
-        logger.info(text)
-    elif level == "warning":
-        logger.warning(text)
-    elif level == "error":
-        logger.error(text)
-    else:
-        logger.fatal(text)
 
 
 @_factory(_log)

@@ -24,7 +24,10 @@ Semantics (tick by tick):
 * An attempt whose result is truthy sets the status HEALTHY (``recovered``); falsy or an
   exception counts as a failed attempt (``failed``).
 * When the selected fallback has no attempt left the runner *gives up*; ``on_giveup`` (a
-  Fallback itself, with its own retries) then runs, starting in the same tick. Without
+  Fallback itself, with its own retries) then runs, starting in the same tick. Giving up
+  is final: an ``on_giveup`` action whose result is truthy is ``done`` (the next one runs)
+  and does not set HEALTHY — the failure stays reported until the component reports
+  healthy itself; a falsy result or an exception is retried like any fallback. Without
   ``on_giveup``, or when it is exhausted too, ticks return ``exhausted`` and nothing runs.
 * **Counter reset**: every counter and the given-up flag are reset when the status is
   observed HEALTHY again — on the status change to HEALTHY (the runner listens to the
@@ -43,6 +46,7 @@ from typing import Any, NamedTuple
 import attrs
 
 from sugarcoat.errors import FallbackError
+from sugarcoat.logs import log_at
 
 from .status import Status
 
@@ -300,7 +304,7 @@ class TickResult(NamedTuple):
     """What one tick did: ``outcome`` with the fallback ``level`` and action ``index`` used.
 
     ``outcome`` is one of ``healthy``, ``no_fallback``, ``recovered``, ``failed``,
-    ``exhausted``.
+    ``done`` (an ``on_giveup`` action succeeded), ``exhausted``.
     """
 
     outcome: str
@@ -406,6 +410,13 @@ class FallbackRunner:
         except Exception as exc:  # noqa: BLE001 - a failed attempt, never a crash
             self._say("warning", f"fallback {level}[{idx}] raised {type(exc).__name__}: {exc}")
             result = False
+        if result and level == "on_giveup":
+            # giving up is final: a give-up action that succeeded is done (the next one
+            # runs), and the failure stays reported until the component reports healthy
+            self._say("info", f"fallback on_giveup[{idx}] done")
+            p.index += 1
+            p.attempts = 0
+            return TickResult("done", level, idx)
         if result:
             self._say("info", f"fallback {level}[{idx}] recovered the component")
             self.status.set_healthy()
@@ -499,4 +510,4 @@ class FallbackRunner:
 
     def _say(self, level: str, text: str) -> None:
         if self._log is not None:
-            getattr(self._log, level)(text)
+            log_at(self._log, level, text)

@@ -232,3 +232,17 @@ def test_call_order_matches_the_documented_rule(n: int, m: int | None,
     assert calls == expected
     healed = bool(expected) and len(expected) <= len(results) and results[len(expected) - 1]
     assert s.is_healthy == healed
+
+
+def test_giveup_actions_that_succeed_are_done_and_the_failure_stays() -> None:
+    a, g1, g2 = Act("a", False), Act("g1", "logged"), Act("g2", False, True)
+    r, s = runner(on_component_fail=Fallback(a, max_retries=1),
+                  on_giveup=Fallback([g1, g2], max_retries=2))
+    s.set_fail_component(["c"])
+    assert r.tick() == ("failed", "on_component_fail", 0)
+    assert r.tick() == ("done", "on_giveup", 0)   # given up; g1 succeeds once: done
+    assert r.tick() == ("failed", "on_giveup", 1)
+    assert r.tick() == ("done", "on_giveup", 1)
+    assert r.tick() == ("exhausted", "on_giveup", None)
+    assert (a.calls, g1.calls, g2.calls) == (1, 1, 2)
+    assert s.is_component_fail and r.given_up
