@@ -6,9 +6,10 @@ plan: activation waves, processes, events and their owners; starts nothing), ``-
 (JSON lines of event firings), ``--duration S`` (stop after S seconds), ``--live/--no-live``
 (the rich status table; default on a terminal).
 
-Exit codes: 0 clean shutdown (Ctrl-C, SIGTERM or ``--duration``), 1 the file is invalid or
-bring-up failed (the message names the component and the state it was stuck in), 2 usage
-error or unreadable file. A second Ctrl-C escalates; it never hangs.
+Exit codes: 0 clean shutdown (Ctrl-C, SIGTERM or ``--duration``), 1 the file is invalid,
+bring-up failed (the message names the component and the state it was stuck in) or a
+component was given up (the last line names it), 2 usage error (e.g. ``--only`` naming no
+component) or unreadable file. A second Ctrl-C escalates; it never hangs.
 """
 
 from __future__ import annotations
@@ -202,7 +203,7 @@ def run(
     from sugarcoat.system.build import build_launcher, make_plan
 
     model = _load(file)
-    names = only.split(",") if only else None
+    names = _only_names(only, model)
     try:
         if dry_run:
             _print_plan(make_plan(model, mode.value if mode else None, names),
@@ -232,8 +233,32 @@ def run(
         exit_with(EXIT_INVALID)
     if result.gave_up:
         print(f"gave up: {', '.join(result.gave_up)}", file=sys.stderr)
+        print(f"{model.name}: stopped ({result.reason}); gave up: "
+              f"{', '.join(result.gave_up)}", flush=True)
+        exit_with(EXIT_INVALID)
     print(f"{model.name}: stopped ({result.reason})", flush=True)
     exit_with(EXIT_OK if result.exit_code == 0 else EXIT_INVALID)
+
+
+def _only_names(only: str | None, model: Any) -> list[str] | None:
+    """``--only`` as a list; an unknown name is a usage error (exit 2) with a did-you-mean."""
+    if not only:
+        return None
+    import difflib
+
+    names = [n.strip() for n in only.split(",") if n.strip()]
+    known = list(model.components)
+    unknown = [n for n in names if n not in model.components]
+    if not unknown:
+        return names
+    hints = []
+    for n in unknown:
+        close = difflib.get_close_matches(n, known, n=1)
+        if close:
+            hints.append(f"did you mean {close[0]!r} for {n!r}?")
+    hints.append(f"components of the system file: {', '.join(known) or '(none)'}")
+    fail(f"--only names unknown component(s): {', '.join(unknown)}", " ".join(hints),
+         code=EXIT_USAGE)
 
 
 def register(app: typer.Typer) -> None:

@@ -52,12 +52,26 @@ def test_only_keeps_dependencies_and_drops_events_on_missing_components() -> Non
     assert [c["name"] for c in plan["components"]] == ["battery", "driver"]
 
 
-def test_only_with_an_unknown_component_exits_1() -> None:
+def test_only_with_an_unknown_component_is_a_usage_error_with_a_did_you_mean() -> None:
     result = runner.invoke(app, ["run", str(EXAMPLES / "battery_patrol.yaml"), "--only",
-                                 "drvier", "--dry-run"])
-    assert result.exit_code == 1
-    assert "drvier" in result.output
+                                 "batery", "--dry-run"])
+    assert result.exit_code == 2, result.output
+    assert "batery" in result.output
+    assert "did you mean 'battery'" in result.output
     assert "Traceback" not in result.output
+    result = runner.invoke(app, ["run", str(EXAMPLES / "battery_patrol.yaml"), "--only",
+                                 "driver,zzz"])
+    assert result.exit_code == 2, result.output
+    assert "zzz" in result.output and "battery, driver" in result.output
+
+
+def test_dry_run_prints_each_warning_once(tmp_path: Path) -> None:
+    for args in ([], ["--format", "json"], ["--only", "driver"]):
+        result = runner.invoke(app, ["run", str(EXAMPLES / "battery_patrol.yaml"),
+                                     "--dry-run", *args])
+        assert result.exit_code == 0, result.output
+        assert result.output.count("nothing in this system reads '/cmd_vel'") == 1, (
+            args, result.output)
 
 
 def test_invalid_file_exits_1_with_located_errors_and_starts_nothing(tmp_path: Path) -> None:

@@ -3,7 +3,7 @@
 The component crashes on purpose (``demo.flaky`` with ``crash_after``); after
 ``max_restarts`` restarts the launcher gives up and runs the file's ``on_giveup`` actions
 itself: a ``log`` line (seen on /rosout) and a ``publish_message`` (seen on its topic),
-while the other component keeps running.
+while the other component keeps running; ``sugar run`` then exits 1 naming it.
 """
 
 from __future__ import annotations
@@ -48,5 +48,8 @@ def test_on_giveup_of_a_system_file_runs_in_the_launcher(tmp_path: Path) -> None
         ("/steady_level", "std_msgs/msg/Float32", lambda m: True, "steady keeps running"),
     ])
     assert run.observed, run.why()
-    assert run.returncode == 0, run.output[-3000:]
+    # a component given up is not a clean end: exit 1, the last line says which
+    assert run.returncode == 1, run.output[-3000:]
     assert "gave up: crasher" in run.output
+    last = run.output.strip().splitlines()[-1]
+    assert "gave up: crasher" in last and "steady" not in last, last
