@@ -31,6 +31,7 @@ from typing import Any
 
 from sugarcoat.core.action import FACTORY_ATTR, Action, ActionContext, system_action
 from sugarcoat.errors import ActionError
+from sugarcoat.limits import MAX_WAIT_S, LimitError, check_seconds
 from sugarcoat.logs import LOG_LEVELS, log_at
 
 __all__ = [
@@ -294,9 +295,12 @@ def restart(component: Any, timeout: float | None = None,
     """Restart ``component`` (the Launcher restarts its process or cycles its lifecycle),
     waiting ``wait_time`` seconds between stop and start when given."""
     name = _check_component(component)
-    if wait_time is not None and (isinstance(wait_time, bool)
-                                  or not isinstance(wait_time, int | float) or wait_time < 0):
-        raise ActionError("wait_time must be >= 0 s", path="wait_time", got=wait_time)
+    if wait_time is not None:
+        try:
+            wait_time = check_seconds(wait_time, what="restart wait_time", maximum=MAX_WAIT_S)
+        except LimitError as exc:
+            raise ActionError(exc.message, path="wait_time", expected=exc.expected,
+                              got=exc.got, hint=exc.hint) from exc
     return Action(_restart, (name,), {"timeout": _check_timeout(timeout),
                                       "wait_time": wait_time}, name=f"restart({name})")
 

@@ -3,7 +3,9 @@
 A component's configuration is an attrs class (``@define(kw_only=True)``) deriving from
 :class:`BaseComponentConfig`. Field descriptions go in ``metadata={"description": ...}``
 (or ``"doc"``); validators from :mod:`sugarcoat.config.validators`. Instances are mutable
-and validated on assignment (attrs' ``on_setattr`` default for ``define``).
+and checked on assignment exactly as at construction: ``cfg.speed = "fast"`` raises the same
+:class:`~sugarcoat.errors.ConfigError` (type first, then the validators) as
+``from_dict({"speed": "fast"})`` would, and nothing changes.
 
 Example:
     >>> from attrs import define, field
@@ -25,9 +27,11 @@ from typing import Any, NamedTuple, TypeVar
 import attrs
 from attrs import define, field
 
+from sugarcoat.limits import MAX_FALLBACK_RATE_HZ, MAX_HEARTBEAT_RATE_HZ, MAX_LOOP_RATE_HZ
+
 from .converter import structure, type_repr, unstructure
 from .loader import load_config_file
-from .validators import gt, in_
+from .validators import in_, rate_hz
 
 __all__ = ["BaseAttrs", "BaseComponentConfig", "FieldInfo", "deep_merge"]
 
@@ -74,9 +78,37 @@ def _validator_text(v: Any) -> str:
     return repr(v)
 
 
+def _checked_value(obj: BaseAttrs, name: str, value: Any) -> Any:
+    """``value`` for field ``name`` of ``obj`` as construction would structure it, or raise."""
+    fields = attrs.fields_dict(type(obj))
+    f = fields.get(name)
+    if f is None or not f.init:
+        return value
+    data = obj.asdict()
+    data[f.alias or name] = value
+    return getattr(structure(type(obj), data, path="config"), name)
+
+
+def _wrap_setattr(own: Any) -> Any:
+    def __setattr__(self: BaseAttrs, name: str, value: Any) -> None:  # noqa: N807
+        own(self, name, _checked_value(self, name, value))
+
+    __setattr__._sugarcoat_checked = True  # type: ignore[attr-defined]
+    return __setattr__
+
+
 @define(kw_only=True)
 class BaseAttrs:
     """Base of every config class: structuring, files, updates and introspection."""
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        own = cls.__dict__.get("__setattr__")  # attrs' (validators) bypasses ours: wrap it
+        if own is not None and not getattr(own, "_sugarcoat_checked", False):
+            cls.__setattr__ = _wrap_setattr(own)  # type: ignore[method-assign]
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        object.__setattr__(self, name, _checked_value(self, name, value))
 
     def asdict(self) -> dict[str, Any]:
         """Plain data (nested dicts/lists/scalars) of this config."""
@@ -147,20 +179,23 @@ class BaseComponentConfig(BaseAttrs):
     """What every component's config has.
 
     Attributes:
-        loop_rate: Hz of the timed run type's ``_execution_step`` (> 0).
-        heartbeat_rate: Hz of the status heartbeat on ``<node>/status`` (> 0).
-        fallback_rate: Hz at which fallbacks are tried while the status is a failure (> 0).
+        loop_rate: Hz of the timed run type's ``_execution_step`` (0.001..1000).
+        heartbeat_rate: Hz of the status heartbeat on ``<node>/status`` (0.001..100).
+        fallback_rate: Hz at which fallbacks are tried while the status is a failure
+            (0.001..100). The bounds are :mod:`sugarcoat.limits`' (see SECURITY.md).
         log_level: the node's logger level: debug | info | warn | error.
     """
 
     loop_rate: float = field(
-        default=20.0, validator=gt(0.0), metadata={"description": "main loop rate (Hz)"}
+        default=20.0, validator=rate_hz(MAX_LOOP_RATE_HZ),
+        metadata={"description": "main loop rate (Hz)"},
     )
     heartbeat_rate: float = field(
-        default=4.0, validator=gt(0.0), metadata={"description": "status heartbeat rate (Hz)"}
+        default=4.0, validator=rate_hz(MAX_HEARTBEAT_RATE_HZ),
+        metadata={"description": "status heartbeat rate (Hz)"},
     )
     fallback_rate: float = field(
-        default=10.0, validator=gt(0.0),
+        default=10.0, validator=rate_hz(MAX_FALLBACK_RATE_HZ),
         metadata={"description": "rate (Hz) of fallback attempts while failing"},
     )
     log_level: str = field(

@@ -13,6 +13,8 @@ import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from sugarcoat.limits import MIN_RATE_HZ
+
 __all__ = [
     "ValidatorFailure",
     "Validator",
@@ -25,6 +27,7 @@ __all__ = [
     "in_",
     "list_contained_in",
     "array_shape",
+    "rate_hz",
 ]
 
 
@@ -156,6 +159,20 @@ class _ArrayShape(Validator):
         if self.dtype is not None and not np.issubdtype(arr.dtype, np.dtype(self.dtype)):
             return False
         return True
+
+
+class _Rate(Validator):
+    def __init__(self, maximum: float) -> None:
+        self.min, self.max = MIN_RATE_HZ, maximum
+        self.text = f"rate_hz({MIN_RATE_HZ:g}, {maximum:g})"
+
+    def check(self, value: Any) -> bool:
+        return _num(value) and math.isfinite(value) and self.min <= value <= self.max
+
+
+def rate_hz(maximum: float) -> Validator:
+    """Accept a rate in Hz: finite, ``limits.MIN_RATE_HZ <= v <= maximum`` (no NaN/inf)."""
+    return _Rate(maximum)
 
 
 def in_range(min_value: float, max_value: float) -> Validator:

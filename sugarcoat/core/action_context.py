@@ -297,6 +297,9 @@ class ActionContext:
         """
         from sugarcoat_interfaces.srv import ExecuteMethod
 
+        if "\x00" in name or "\x00" in component:  # rosidl would send the part before it
+            raise ActionError(f"{component}.{name!r}: a name with a NUL character",
+                              path=f"{component}.{name}")
         req = ExecuteMethod.Request()
         req.name = name
         req.kwargs_json = json.dumps(dict(kwargs or {}))

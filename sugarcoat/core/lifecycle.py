@@ -10,7 +10,6 @@ changed) and provides the built-in actions ``start``, ``stop`` and ``restart``.
 from __future__ import annotations
 
 import threading
-import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -20,6 +19,7 @@ from rclpy.lifecycle import TransitionCallbackReturn
 
 from sugarcoat.config import BaseAttrs, deep_merge, load_config_file, structure
 from sugarcoat.errors import ComponentError, ConfigError
+from sugarcoat.limits import MAX_WAIT_S, check_seconds
 from sugarcoat.utils import component_action
 
 from .parameters import nest_name
@@ -38,10 +38,14 @@ class LifecycleActions:
     """Mixin: safe lifecycle transitions and the start/stop/restart actions."""
 
     _transition_lock: threading.RLock
+    _transitions: threading.Condition
+    _transition_count: int
 
     def _install_safe_change_state(self: Any) -> None:
         """Wrap the change_state service callback so a bad request is answered, not raised."""
         self._transition_lock = threading.RLock()
+        self._transitions = threading.Condition()  # an RLock: a signal handler may notify
+        self._transition_count = 0
         original = self._LifecycleNodeMixin__on_change_state
 
         def safe_change_state(req: Any, resp: Any) -> Any:
@@ -62,6 +66,11 @@ class LifecycleActions:
             srv.callback = safe_change_state
 
     def _after_transition(self: Any) -> None:
+        transitions = getattr(self, "_transitions", None)
+        if transitions is not None:
+            with transitions:
+                self._transition_count += 1
+                transitions.notify_all()
         status_pub = getattr(self, "_status_pub", None)
         if status_pub is not None:
             status_pub.publish()
@@ -140,14 +149,40 @@ class LifecycleActions:
                 return self._trigger(Transition.TRANSITION_DEACTIVATE)
             return self.lifecycle_state in ("inactive", "unconfigured")
 
+    def interrupt_waits(self: Any) -> None:
+        """End a :meth:`restart` wait now (it then does not activate): used at shutdown."""
+        transitions = getattr(self, "_transitions", None)
+        if transitions is not None:
+            with transitions:
+                self._transition_count += 1
+                transitions.notify_all()
+
     @component_action
     def restart(self: Any, wait_time: float | None = None) -> bool:
-        """Deactivate, wait ``wait_time`` seconds if given, then activate again."""
+        """Deactivate, wait ``wait_time`` seconds if given, then activate again.
+
+        ``wait_time`` is checked first (0..``limits.MAX_WAIT_S``, not NaN): a refused value
+        raises :class:`~sugarcoat.limits.LimitError` and changes nothing. The wait holds no
+        lock; any other transition meanwhile (a shutdown, a stop, another restart) or
+        :meth:`interrupt_waits` ends it, and then the component is not activated again
+        (returns False).
+        """
+        wait = 0.0 if wait_time is None else check_seconds(
+            wait_time, what="restart wait_time", maximum=MAX_WAIT_S, path="wait_time")
         with self._transition_lock:
             if not self.stop():
                 return False
-            if wait_time:
-                time.sleep(float(wait_time))
+            with self._transitions:
+                seen = self._transition_count
+        if wait > 0:
+            with self._transitions:
+                if self._transitions.wait_for(lambda: self._transition_count != seen, wait):
+                    self.get_logger().info("restart: wait interrupted, not activating")
+                    return False
+        with self._transition_lock:
+            with self._transitions:
+                if self._transition_count != seen:
+                    return False
             return self.start()
 
     @component_action

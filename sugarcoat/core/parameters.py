@@ -7,15 +7,18 @@ against the field's type and validators by structuring the whole new config thro
 cattrs; an invalid value is refused with the reason and the old value stays. Accepted
 values are applied to the config after ROS stored them (post-set callback).
 
-Parameters are declared with ``dynamic_typing`` so that an int is accepted for a float
-field; the config class is the type authority. The strings ``true/false/yes/no/on/off/1/0``
-are accepted for bool fields (``bool("False")`` is never used). Parameter overrides given on
-the command line are ignored: the config is the source of truth.
+A parameter keeps its ROS type: a value of another type is refused (the string ``"false"``
+for a bool field too), except an integer for a float field (or an integer array for a float
+list), which is converted to a double before it is stored. An empty or undeclared name is
+refused with the name and a did-you-mean (rclpy itself would answer success for ``""`` and
+``Invalid access to undeclared parameter(s): []`` for the others). Parameter overrides given
+on the command line are ignored: the config is the source of truth.
 """
 
 from __future__ import annotations
 
 import array
+import difflib
 import enum
 import threading
 import typing
@@ -38,8 +41,17 @@ _ARRAY_TYPES = {
     float: Parameter.Type.DOUBLE_ARRAY,
     str: Parameter.Type.STRING_ARRAY,
 }
-_TRUE = {"true", "yes", "on", "1"}
-_FALSE = {"false", "no", "off", "0"}
+_T = Parameter.Type
+#: the ROS parameter types a field of each kind accepts (the first is the one stored)
+_ACCEPTED_SCALAR = {bool: (_T.BOOL,), int: (_T.INTEGER,), float: (_T.DOUBLE, _T.INTEGER),
+                    str: (_T.STRING,)}
+_ACCEPTED_ARRAY = {bool: (_T.BOOL_ARRAY,), int: (_T.INTEGER_ARRAY,),
+                   float: (_T.DOUBLE_ARRAY, _T.INTEGER_ARRAY), str: (_T.STRING_ARRAY,)}
+_ARRAYS = {_T.BOOL_ARRAY, _T.INTEGER_ARRAY, _T.DOUBLE_ARRAY, _T.STRING_ARRAY, _T.BYTE_ARRAY}
+_ROS_TYPE_NAMES = {_T.BOOL: "bool", _T.INTEGER: "integer", _T.DOUBLE: "double",
+                   _T.STRING: "string", _T.BYTE_ARRAY: "byte array", _T.BOOL_ARRAY: "bool array",
+                   _T.INTEGER_ARRAY: "integer array", _T.DOUBLE_ARRAY: "double array",
+                   _T.STRING_ARRAY: "string array", _T.NOT_SET: "not set"}
 
 
 def _scalar_kind(tp: Any) -> type | None:
@@ -96,16 +108,23 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _coerce(value: Any, kind: type, is_list: bool) -> Any:
-    """A ROS parameter value → data for the converter (only bool strings are coerced)."""
-    value = _plain(value)
-    if kind is bool and not is_list and isinstance(value, str):
-        low = value.strip().lower()
-        if low in _TRUE:
-            return True
-        if low in _FALSE:
-            return False
-    return value
+def _type_refusal(name: str, param: Parameter, kind: type, is_list: bool) -> str:
+    """Why ``param``'s ROS type does not fit a field of ``kind`` ("" when it does)."""
+    accepted = (_ACCEPTED_ARRAY if is_list else _ACCEPTED_SCALAR)[kind]
+    if param.type_ in accepted:
+        return ""
+    value = _plain(param.value)
+    if is_list and param.type_ in _ARRAYS and not value:
+        return ""  # an empty array of any type is an empty list
+    want = f"list[{kind.__name__}]" if is_list else kind.__name__
+    got = _ROS_TYPE_NAMES.get(param.type_, str(param.type_))
+    shown = repr(value) if len(repr(value)) <= 80 else repr(value)[:77] + "..."
+    return f"{name}: expected {want}, got {got} {shown}"
+
+
+def _did_you_mean(name: str, known: list[str]) -> str:
+    close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def nest_name(name: str, value: Any) -> dict[str, Any]:
@@ -166,9 +185,66 @@ class ParameterBridge:
                 self._node.declare_parameter(name, value, desc, ignore_override=True)
             self._kinds[name] = (kind, is_list)
         if not self._registered:
+            self._node.add_pre_set_parameters_callback(self._widen)
             self._node.add_on_set_parameters_callback(self._validate)
             self._node.add_post_set_parameters_callback(self._apply)
             self._registered = True
+            self._guard_services()
+
+    def _guard_services(self) -> None:
+        """Answer SetParameters[Atomically] for an empty or undeclared name ourselves."""
+        from rcl_interfaces.srv import SetParameters, SetParametersAtomically
+
+        for srv in list(getattr(self._node, "services", [])):  # the node's parameter service
+            if srv.srv_type is SetParameters:
+                srv.callback = self._make_guard(srv.callback, atomic=False)
+            elif srv.srv_type is SetParametersAtomically:
+                srv.callback = self._make_guard(srv.callback, atomic=True)
+
+    def name_refusal(self, name: str) -> str:
+        """Why a peer may not set ``name`` ("" when it may: a declared parameter)."""
+        if not name:
+            return "empty parameter name"
+        if self._node.has_parameter(name):
+            return ""
+        known = sorted(set(self._kinds) | set(self._node._parameters))
+        shown = name if len(name) <= 80 else name[:77] + "..."
+        return f"undeclared parameter {shown!r}{_did_you_mean(name, known)}"
+
+    def _make_guard(self, original: Callable[[Any, Any], Any], atomic: bool
+                    ) -> Callable[[Any, Any], Any]:
+        def guarded(req: Any, resp: Any) -> Any:
+            refusals = [self.name_refusal(p.name) for p in req.parameters]
+            if atomic:
+                bad = [r for r in refusals if r]
+                if bad:
+                    resp.result = SetParametersResult(successful=False, reason="; ".join(bad))
+                    return resp
+                return original(req, resp)
+            if not any(refusals):
+                return original(req, resp)
+            for p, refusal in zip(req.parameters, refusals, strict=True):
+                if refusal:
+                    resp.results.append(SetParametersResult(successful=False, reason=refusal))
+                    continue
+                one = type(req)(parameters=[p])
+                sub = original(one, type(resp)())
+                resp.results.extend(sub.results)
+            return resp
+
+        return guarded
+
+    def _widen(self, params: list[Parameter]) -> list[Parameter]:
+        """An integer for a float field is stored as a double (the parameter keeps its type)."""
+        out = []
+        for p in params:
+            kind, is_list = self._kinds.get(p.name, (None, False))
+            if kind is float and p.type_ == Parameter.Type.INTEGER:
+                p = Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            elif kind is float and is_list and p.type_ == Parameter.Type.INTEGER_ARRAY:
+                p = Parameter(p.name, Parameter.Type.DOUBLE_ARRAY, [float(v) for v in p.value])
+            out.append(p)
+        return out
 
     def _candidate(self, params: list[Parameter]) -> tuple[BaseAttrs | None, str]:
         config = self._get_config()
@@ -179,7 +255,10 @@ class ParameterBridge:
             kind, is_list = self._kinds[p.name]
             if p.type_ == Parameter.Type.NOT_SET:
                 return None, f"parameter {p.name!r} cannot be undeclared"
-            data = deep_merge(data, nest_name(p.name, _coerce(p.value, kind, is_list)))
+            refusal = _type_refusal(p.name, p, kind, is_list)
+            if refusal:
+                return None, f"invalid value: {refusal}"
+            data = deep_merge(data, nest_name(p.name, _plain(p.value)))
         try:
             return structure(type(config), data, path="config"), ""
         except ConfigError as exc:
@@ -222,7 +301,8 @@ class ParameterBridge:
         """
         unknown = [n for n in names if n not in self._kinds]
         if unknown:
-            return False, f"unknown parameter(s) {unknown}; known: {sorted(self._kinds)}"
+            hints = "".join(_did_you_mean(n, list(self._kinds)) for n in unknown[:1])
+            return False, f"unknown parameter(s) {unknown}{hints}; known: {sorted(self._kinds)}"
         try:
             params = [self._param(n, v) for n, v in zip(names, values, strict=True)]
         except TypeError as exc:
@@ -252,6 +332,7 @@ class ParameterBridge:
     def close(self) -> None:
         """Stop validating (the declared parameters stay)."""
         if self._registered:
+            self._node.remove_pre_set_parameters_callback(self._widen)
             self._node.remove_on_set_parameters_callback(self._validate)
             self._node.remove_post_set_parameters_callback(self._apply)
             self._registered = False

@@ -12,8 +12,10 @@
   returned another JSON value       True        that value, JSON
   returned False                    False       ``false``          ``action returned False``
   result not JSON-serialisable      False       ``""``             ``result not serialisable``
-  unknown name                      False       ``""``             ``unknown action``
+  unknown name (or not an           False       ``""``             ``unknown action``
+  identifier: NUL, spaces...)
   kwargs_json not a JSON object     False       ``""``             ``invalid kwargs``
+  (or longer than 1 MB)
   kwargs do not fit the signature   False       ``""``             ``bad arguments``
   the method raised                 False       ``""``             ``action raised``
   ================================  ==========  =================  =========================
@@ -32,7 +34,7 @@ from sugarcoat_interfaces.srv import ConfigureFromFile, ExecuteMethod, ReplaceTo
 
 from sugarcoat.errors import SugarcoatError
 
-__all__ = ["ComponentServices", "execute_action", "ExecuteReply"]
+__all__ = ["ComponentServices", "execute_action", "ExecuteReply", "MAX_KWARGS_JSON"]
 
 
 class ExecuteReply:
@@ -49,8 +51,18 @@ class ExecuteReply:
         return f"ExecuteReply({self.success}, {self.response_json!r}, {self.error_msg!r})"
 
 
+#: the longest ``kwargs_json`` an ExecuteMethod request may carry (bytes of text)
+MAX_KWARGS_JSON = 1 << 20
+
+
 def execute_action(component: Any, name: str, kwargs_json: str) -> ExecuteReply:
     """Run the registered action ``name`` of ``component`` with JSON kwargs (see module doc)."""
+    if not isinstance(name, str) or not name.isidentifier() or not name.isascii():
+        # a NUL (``halt\x00x``), spaces, dots...: never looked up, never cut to a prefix
+        return ExecuteReply(
+            False, error_msg=f"unknown action: {name[:80]!r} is not an action name "
+            "(ASCII letters, digits and _)",
+        )
     actions = component.get_actions()
     spec = actions.get(name)
     if spec is None:
@@ -59,6 +71,11 @@ def execute_action(component: Any, name: str, kwargs_json: str) -> ExecuteReply:
             False,
             error_msg=f"unknown action: component {component.get_name()!r} does not have an "
             f"action named {name!r}; available: {available}",
+        )
+    if len(kwargs_json) > MAX_KWARGS_JSON:
+        return ExecuteReply(
+            False, error_msg=f"invalid kwargs: {len(kwargs_json)} characters, at most "
+            f"{MAX_KWARGS_JSON}",
         )
     try:
         kwargs = json.loads(kwargs_json) if kwargs_json.strip() else {}

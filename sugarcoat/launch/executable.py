@@ -87,9 +87,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if parent is not None and os.getppid() != parent:
         return 0  # the launcher died before prctl took effect
     stop = threading.Event()
+    built: list[Any] = []
 
     def _on_signal(signum: int, _frame: Any) -> None:
         stop.set()
+        for node in built:  # a restart wait in a callback ends now
+            interrupt = getattr(node, "interrupt_waits", None)
+            if callable(interrupt):
+                interrupt()
 
     signal.signal(signal.SIGTERM, _on_signal)
     signal.signal(signal.SIGINT, _on_signal)
@@ -114,6 +119,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         except Exception as exc:
             print(f"sugarcoat-component: cannot build {spec.name!r}: {exc}", file=sys.stderr)
             return EXIT_BUILD
+        built.append(node)
         events = not list(getattr(node, "guards", []))
         executor = _events_executor() if events else SingleThreadedExecutor()
         executor.add_node(node)

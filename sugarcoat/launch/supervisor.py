@@ -295,8 +295,10 @@ class Supervisor:
                 child.desc_file = path
             Path(child.desc_file).write_text(text, encoding="utf-8")
             text = "@" + child.desc_file
+        # -P: the current directory is not put on the child's sys.path (a json.py there
+        # would run inside every component); PYTHONPATH and site-packages still apply.
         return [
-            sys.executable, "-m", "sugarcoat.launch.executable",
+            sys.executable, "-P", "-m", "sugarcoat.launch.executable",
             "--description", text, "--parent-pid", str(os.getpid()),
         ]
 

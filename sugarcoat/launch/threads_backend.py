@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import logging
 import os
+import sys
 import threading
+import time
 from concurrent.futures import Future
 from typing import Any
 
@@ -26,6 +28,10 @@ from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 __all__ = ["ThreadsBackend"]
 
 _log = logging.getLogger("sugarcoat.launch.threads")
+
+#: seconds the process may still take to end after the second signal (threads cannot be
+#: killed: a worker stuck in user code would otherwise keep the interpreter from exiting)
+ESCALATION_EXIT_S = 3.0
 
 
 class ThreadsBackend:
@@ -129,6 +135,7 @@ class ThreadsBackend:
         """Take the components down in reverse order, stop spinning, destroy the nodes."""
         if self._closed:
             return []
+        self._interrupt_waits()
         unclean: list[str] = []
         if escalated is None or not escalated.is_set():
             unclean = shut_down(
@@ -139,6 +146,32 @@ class ThreadsBackend:
             )
         self.close()
         return unclean
+
+    def _interrupt_waits(self) -> None:
+        for node in self.nodes.values():
+            interrupt = getattr(node, "interrupt_waits", None)
+            if callable(interrupt):
+                try:
+                    interrupt()
+                except Exception:  # noqa: S110 - best effort on the way out
+                    pass
+
+    def kill_now(self) -> None:
+        """The second signal: cut waits short, and end the process :data:`ESCALATION_EXIT_S`
+        seconds from now if it is still running then (whatever a worker thread is doing)."""
+        self._interrupt_waits()
+
+        def exit_later() -> None:
+            time.sleep(ESCALATION_EXIT_S)
+            try:
+                sys.stderr.write(f"sugar: still running {ESCALATION_EXIT_S:g} s after the "
+                                 "second signal (a component thread is stuck): exiting now\n")
+                sys.stderr.flush()
+                sys.stdout.flush()
+            finally:
+                os._exit(130)
+
+        threading.Thread(target=exit_later, name="sugar-escalation-exit", daemon=True).start()
 
     def close(self) -> None:
         """Join the executor threads, destroy nodes, shut down an owned context."""

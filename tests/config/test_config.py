@@ -83,7 +83,7 @@ def test_every_issue_reported_with_its_full_path() -> None:
     assert got["config.side"][1] == "up"
     assert got["config.maybe"][1] == "1"
     assert got["config.gains.p"] == ("float", "high")
-    assert got["config.loop_rate"] == ("gt(0.0)", -1.0)
+    assert got["config.loop_rate"] == ("rate_hz(0.001, 1000)", -1.0)
     assert "config.spead" in got
     spead = next(i for i in ei.value.issues if i.path == "config.spead")
     assert spead.hint == "did you mean 'speed'?"
@@ -111,13 +111,49 @@ def test_not_a_mapping() -> None:
 
 def test_assignment_validated_and_update_atomic() -> None:
     c = RobotConfig()
-    with pytest.raises(ValueError):
+    with pytest.raises(ConfigError):
         c.speed = 5.0
     c.update(speed=1.5, limits={"max": 3.0})
     assert (c.speed, c.limits.max) == (1.5, 3.0)
     with pytest.raises(ConfigError):
         c.update(speed=0.5, count="x")
     assert c.speed == 1.5 and c.count == 3  # nothing changed
+
+
+@pytest.mark.parametrize(("name", "value", "expected"), [
+    ("speed", "fast", "float"), ("count", 2.5, "int"), ("flag", 1, "bool"),
+    ("loop_rate", "x", "float"), ("mode", "medium", None), ("side", "up", None),
+    ("limits", {"max": "big"}, "float"), ("gains", {"k": "v"}, "float"),
+])
+def test_assignment_is_type_checked_like_construction(name: str, value: object,
+                                                      expected: str | None) -> None:
+    c = RobotConfig()
+    before = c.asdict()
+    with pytest.raises(ConfigError) as on_assign:
+        setattr(c, name, value)
+    with pytest.raises(ConfigError) as on_build:
+        RobotConfig.from_dict({name: value})
+    assert str(on_assign.value) == str(on_build.value)
+    assert [(i.path, i.expected) for i in on_assign.value.issues] == [
+        (i.path, i.expected) for i in on_build.value.issues]
+    if expected is not None:
+        assert on_assign.value.issues[0].expected == expected, on_assign.value
+    assert c.asdict() == before
+
+
+def test_assignment_still_converts_and_validates() -> None:
+    c = RobotConfig()
+    c.speed = 1  # an int for a float field, as at construction
+    assert c.speed == 1.0 and isinstance(c.speed, float)
+    c.limits = Limits(max=2.0)
+    c.limits.max = 3.0
+    assert c.limits.max == 3.0
+    with pytest.raises(ConfigError):
+        c.limits.max = 11.0
+    for bad in (1e-300, float("inf"), float("nan"), 1e9, 0.0, -1.0):
+        with pytest.raises(ConfigError, match="rate_hz"):
+            c.loop_rate = bad
+    assert c.loop_rate == 20.0
 
 
 def test_asdict_roundtrip() -> None:

@@ -105,14 +105,53 @@ def test_invalid_change_refused_with_reason(setup) -> None:
     assert not r.successful and comp.config.ids == [1, 2]
 
 
-def test_bool_from_strings(setup) -> None:
+def test_strings_for_a_bool_field_are_refused_and_the_parameter_keeps_its_type(setup) -> None:
+    from rclpy.parameter import Parameter
+
     comp, caller = setup
-    (r,) = set_params(caller, enabled="False")
+    for text in ("false", "False", "true", "maybe"):
+        (r,) = set_params(caller, enabled=text)
+        assert not r.successful, text
+        assert "enabled: expected bool, got string" in r.reason, r.reason
+    assert comp.config.enabled is True
+    assert comp.get_parameter("enabled").type_ == Parameter.Type.BOOL
+    (r,) = set_params(caller, enabled=False)
     assert r.successful and comp.config.enabled is False
-    (r,) = set_params(caller, enabled="true")
-    assert r.successful and comp.config.enabled is True
-    (r,) = set_params(caller, enabled="maybe")
-    assert not r.successful and comp.config.enabled is True
+    assert not comp.set_param("enabled", "true") and comp.config.enabled is False
+
+
+def test_an_int_for_a_float_field_is_stored_as_a_double(setup) -> None:
+    from rclpy.parameter import Parameter
+
+    comp, caller = setup
+    (r,) = set_params(caller, speed=1)
+    assert r.successful and comp.config.speed == 1.0
+    assert comp.get_parameter("speed").type_ == Parameter.Type.DOUBLE
+    (r,) = set_params(caller, speed="1.0")
+    assert not r.successful and "speed: expected float, got string" in r.reason
+
+
+def test_empty_and_undeclared_names_are_refused_with_a_hint(setup) -> None:
+    from rcl_interfaces.msg import Parameter as ParameterMsg
+    from rcl_interfaces.srv import SetParameters, SetParametersAtomically
+
+    comp, caller = setup
+    cli = caller.create_client(SetParameters, "/param_comp/set_parameters")
+    req = SetParameters.Request(parameters=[
+        ParameterMsg(name="", value=pv(1.0)), ParameterMsg(name="sped", value=pv(1.0)),
+        ParameterMsg(name="speed", value=pv(1.25))])
+    empty, typo, good = call_service(cli, req).results
+    assert not empty.successful and empty.reason == "empty parameter name"
+    assert not typo.successful and "'sped'" in typo.reason and "did you mean 'speed'" in (
+        typo.reason)
+    assert good.successful and comp.config.speed == 1.25
+    assert not comp.has_parameter("") and not comp.has_parameter("sped")
+    cli2 = caller.create_client(SetParametersAtomically,
+                                "/param_comp/set_parameters_atomically")
+    res = call_service(cli2, SetParametersAtomically.Request(parameters=[
+        ParameterMsg(name="speed", value=pv(0.5)), ParameterMsg(name="", value=pv(1))])).result
+    assert not res.successful and "empty parameter name" in res.reason
+    assert comp.config.speed == 1.25
 
 
 def test_loop_rate_change_retimes_running_component(setup) -> None:

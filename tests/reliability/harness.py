@@ -72,7 +72,7 @@ class SystemRun:
     """See the module doc."""
 
     def __init__(self, file: str | Path, mode: str, components: list[str],
-                 ready_timeout: float = 60.0) -> None:
+                 ready_timeout: float = 60.0, cwd: str | Path | None = None) -> None:
         self.file = Path(file) if Path(file).is_absolute() else SYSTEMS / file
         self.mode = mode
         self.components = list(components)
@@ -83,7 +83,7 @@ class SystemRun:
         self.proc = subprocess.Popen(
             [SUGAR, "run", str(self.file), "--no-live", "--mode", mode, "--trace",
              str(self.trace)],
-            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, cwd=REPO,
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env, cwd=cwd or REPO,
             start_new_session=True)
         self.lines: list[str] = []
         self.seen_pids: set[int] = set()

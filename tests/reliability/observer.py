@@ -160,13 +160,15 @@ class Observer:
         self._threads.append(t)
 
     def execute_method(self, comp: str, method: str, kwargs: dict[str, Any] | None = None,
-                       timeout: float = 5.0) -> Any:
-        """Call ``/<comp>/execute_method``; the response, or None on timeout."""
+                       timeout: float = 5.0, discovery_timeout: float | None = None) -> Any:
+        """Call ``/<comp>/execute_method``; the response, or None on timeout (the service is
+        waited for ``discovery_timeout`` s, default ``timeout``)."""
         from sugarcoat_interfaces.srv import ExecuteMethod
 
         client = self.node.create_client(ExecuteMethod, f"/{comp}/execute_method")
         try:
-            if not client.wait_for_service(timeout_sec=timeout):
+            wait = timeout if discovery_timeout is None else discovery_timeout
+            if not client.wait_for_service(timeout_sec=wait):
                 raise AssertionError(f"/{comp}/execute_method not available")
             req = ExecuteMethod.Request(name=method, kwargs_json=json.dumps(kwargs or {}))
             future = client.call_async(req)
@@ -178,6 +180,32 @@ class Observer:
             return future.result()
         finally:
             self.node.destroy_client(client)
+
+    def call(self, srv_type: Any, name: str, request: Any, timeout: float = 5.0) -> Any:
+        """Call any service ``name``; the response, or None on timeout."""
+        client = self.node.create_client(srv_type, name)
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise AssertionError(f"{name} not available")
+            future = client.call_async(request)
+            done = threading.Event()
+            future.add_done_callback(lambda _f: done.set())
+            if not done.wait(timeout):
+                future.cancel()
+                return None
+            return future.result()
+        finally:
+            self.node.destroy_client(client)
+
+    def set_parameter(self, comp: str, name: str, value: Any, timeout: float = 5.0) -> Any:
+        """``/<comp>/set_parameters`` with one parameter; its SetParametersResult."""
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+
+        req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
+        resp = self.call(SetParameters, f"/{comp}/set_parameters", req, timeout)
+        assert resp is not None, f"/{comp}/set_parameters did not answer"
+        return resp.results[0]
 
     def close(self) -> None:
         self._release.set()

@@ -1,0 +1,135 @@
+"""Hostile peers and hostile surroundings at run time (SECURITY.md, issue "Hostile input").
+
+A real system (tests/reliability/systems/hostile.yaml, threads mode) is driven from an
+outside node (tests/reliability/observer.py) through the components' real services:
+ExecuteMethod, SetParameters, ReplaceTopic, ConfigureFromFile. Each refused request must
+leave the component exactly as it was (still ACTIVE, still publishing at its rate).
+(Runs of their own are in test_hostile_runs.py.)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import pytest
+
+from tests.reliability.harness import SystemRun
+from tests.reliability.observer import Observer
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(240)]
+
+COMPONENTS = ["stepper", "sink"]
+ACTIVE, INACTIVE = 3, 2
+STEPS = "/hostile/steps"
+
+
+@pytest.fixture(scope="module")
+def env() -> Any:
+    obs = Observer(COMPONENTS, topics={STEPS: "std_msgs/msg/Float32",
+                                       "/hostile/seen": "std_msgs/msg/String"},
+                   name="hostile_observer")
+    run = None
+    try:
+        run = SystemRun("hostile.yaml", "threads", COMPONENTS)
+        t0 = time.monotonic() - 5.0
+        for c in COMPONENTS:
+            obs.wait_for(lambda c=c: any(s.lifecycle_state == ACTIVE for s in obs.status[c]
+                                         if s.t >= t0), 20.0, f"{c} ACTIVE on its status")
+        yield run, obs
+    finally:
+        try:
+            if run is not None:
+                run.close()
+        finally:
+            obs.close()
+
+
+def _count_steps(obs: Observer, seconds: float) -> int:
+    """Steps published by stepper during ``seconds`` from now (counted from their values)."""
+    first = obs.wait_for(lambda: obs.topic_msgs[STEPS] and obs.topic_msgs[STEPS][-1].data,
+                         5.0, "a step")
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:  # a measuring window, not a wait for an event
+        time.sleep(0.05)
+    with obs._lock:
+        last = obs.topic_msgs[STEPS][-1].data
+    return int(last - first)
+
+
+def _still_active_and_stepping(run: SystemRun, obs: Observer) -> None:
+    """stepper is ACTIVE on its status and still publishes at its 10 Hz."""
+    t = time.monotonic()
+    obs.wait_for(lambda: any(s.lifecycle_state == ACTIVE for s in obs.status["stepper"]
+                             if s.t >= t), 5.0, "stepper ACTIVE on its status")
+    steps = _count_steps(obs, 1.0)
+    assert 5 <= steps <= 20, f"stepper made {steps} steps in 1 s (10 Hz expected)"
+    assert not [s for s in obs.statuses("stepper", t) if s.lifecycle_state != ACTIVE]
+    assert run.proc.poll() is None, run.output()[-3000:]
+
+
+# ------------------------------------------------------------------ ExecuteMethod
+
+
+def test_restart_with_a_bad_wait_is_refused_and_changes_nothing(env: Any) -> None:
+    """wait_time NaN, inf, negative, above an hour or not a number: refused before anything
+    happens (stepper never leaves ACTIVE); a good wait still restarts it."""
+    run, obs = env
+    t0 = time.monotonic()
+    for bad in (-1.0, math.inf, math.nan, 1e9, 3600.5, "x", True):
+        resp = obs.execute_method("stepper", "restart", {"wait_time": bad}, timeout=5.0)
+        assert resp is not None, f"restart({bad!r}) did not answer"
+        assert resp.success is False, (bad, resp)
+        assert "wait_time" in resp.error_msg, (bad, resp.error_msg)
+    _still_active_and_stepping(run, obs)
+    assert not [s for s in obs.statuses("stepper", t0) if s.lifecycle_state != ACTIVE]
+    t1 = time.monotonic()
+    resp = obs.execute_method("stepper", "restart", {"wait_time": 0.3}, timeout=10.0)
+    assert resp is not None and resp.success, resp
+    assert any(s.lifecycle_state == INACTIVE for s in obs.statuses("stepper", t1))
+    _still_active_and_stepping(run, obs)
+
+
+def test_names_with_nul_or_junk_are_refused(env: Any) -> None:
+    """``stop\\x00x`` never runs ``stop``: Sugarcoat's client refuses it before sending
+    (rosidl would cut the name at the NUL) and the server refuses any name that is not an
+    identifier."""
+    from sugarcoat.core.action_context import ActionContext
+    from sugarcoat.errors import ActionError
+
+    run, obs = env
+    ctx = ActionContext(obs.node)
+    try:
+        with pytest.raises(ActionError, match="NUL"):
+            ctx.execute_method("stepper", "stop\x00x", timeout=5.0)
+    finally:
+        ctx.close()
+    for name in ("stop x", "stop.x", "stop()", "stöp", " stop"):
+        resp = obs.execute_method("stepper", name, timeout=5.0)
+        assert resp is not None and resp.success is False, name
+        assert resp.error_msg.startswith("unknown action"), (name, resp.error_msg)
+    resp = obs.execute_method("stepper", "restart", {"wait_time": 0.0, "x": "\x00" * 10})
+    assert resp is not None and not resp.success and resp.error_msg.startswith("bad arguments")
+    _still_active_and_stepping(run, obs)
+
+
+# ------------------------------------------------------------------ SetParameters
+
+
+def test_refused_rates_leave_the_component_at_its_old_rate(env: Any) -> None:
+    """loop_rate 1e-300 (overflowed the timer), inf, NaN, 1e9 (busy loop), 0, -1 and the
+    string "10": refused with the reason; stepper keeps stepping at 10 Hz."""
+    run, obs = env
+    for name, bad in [("loop_rate", 1e-300), ("loop_rate", math.inf), ("loop_rate", math.nan),
+                      ("loop_rate", 1e9), ("loop_rate", 0.0), ("loop_rate", -1.0),
+                      ("heartbeat_rate", 1e6), ("fallback_rate", math.inf),
+                      ("loop_rate", "10")]:
+        r = obs.set_parameter("stepper", name, bad)
+        assert not r.successful, (name, bad)
+        assert name in r.reason, (name, bad, r.reason)
+    for name in ("", "loop_rat"):
+        r = obs.set_parameter("stepper", name, 5.0)
+        assert not r.successful, name
+    assert "did you mean 'loop_rate'" in obs.set_parameter("stepper", "loop_rat", 5.0).reason
+    _still_active_and_stepping(run, obs)

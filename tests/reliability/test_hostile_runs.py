@@ -1,0 +1,86 @@
+"""Runs of their own for the hostile-peer cases (see test_hostile_peers.py): a module in
+the current directory of ``sugar run`` (processes mode), two SIGINTs during a long restart
+wait (threads mode), and the Python API's bounds.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.reliability.harness import SystemRun
+from tests.reliability.observer import Observer
+from tests.reliability.procs import SYSTEMS, pid_alive
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(240)]
+
+COMPONENTS = ["stepper", "sink"]
+INACTIVE = 2
+
+
+def test_children_do_not_import_from_the_current_directory(tmp_path: Path) -> None:
+    """A json.py in the directory ``sugar run`` starts in is never imported by a component
+    process (they run with ``python -P``)."""
+    marker = tmp_path / "shadowed"
+    (tmp_path / "json.py").write_text(
+        f"open({str(marker)!r}, 'a').write('imported\\n')\n"
+        "raise ImportError('the shadowing json.py ran')\n")
+    run = SystemRun(SYSTEMS / "hostile.yaml", "processes", COMPONENTS, cwd=tmp_path)
+    try:
+        assert all(run.pid_of(c) for c in COMPONENTS), run.output()[-2000:]
+    finally:
+        run.close()
+    assert not marker.exists(), "a component imported json.py from the current directory"
+
+
+def test_two_sigints_end_a_long_restart_wait() -> None:
+    """threads mode: stepper is inside ``restart(wait_time=3000)``; two SIGINTs end
+    ``sugar run`` within a few seconds."""
+    obs = Observer(COMPONENTS, name="hostile_sigint_observer")
+    run = None
+    try:
+        run = SystemRun("hostile.yaml", "threads", COMPONENTS)
+        t0 = time.monotonic()
+        resp = obs.execute_method("stepper", "restart", {"wait_time": 3000.0}, timeout=1.0,
+                                  discovery_timeout=15.0)
+        assert resp is None, resp  # it is waiting
+        obs.wait_for(lambda: any(s.lifecycle_state == INACTIVE
+                                 for s in obs.status["stepper"] if s.t >= t0), 10.0,
+                     "stepper INACTIVE (inside the restart wait)")
+        os.kill(run.proc.pid, signal.SIGINT)
+        time.sleep(0.3)  # two distinct signals, as a user's two Ctrl-C
+        t1 = time.monotonic()
+        if run.proc.poll() is None:
+            os.kill(run.proc.pid, signal.SIGINT)
+        try:
+            run.proc.wait(timeout=8.0)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"sugar run still alive 8 s after the second SIGINT:\n"
+                        f"{run.output()[-3000:]}")
+        took = time.monotonic() - t1
+        assert took < 8.0, took
+        assert "Traceback" not in run.final_output(), run.output()[-3000:]
+        assert not pid_alive(run.proc.pid)
+    finally:
+        try:
+            if run is not None:
+                run.close()
+        finally:
+            obs.close()
+
+
+def test_python_api_refuses_bad_restart_waits() -> None:
+    """``sugarcoat.actions.restart(..., wait_time=)`` refuses what a peer is refused."""
+    from sugarcoat.actions import restart
+    from sugarcoat.errors import ActionError
+
+    for bad in (-1, math.inf, math.nan, 1e9, "1"):
+        with pytest.raises(ActionError, match="wait_time"):
+            restart("stepper", wait_time=bad)
+    assert restart("stepper", wait_time=3600).kwargs["wait_time"] == 3600.0
