@@ -248,6 +248,10 @@ class Checker(ActionChecks):
             for leaf in leaves(node):
                 watched.add(leaf.topic)
                 self.check_leaf(leaf, wpath)
+        else:
+            # the condition is reported already: which topics it watches is unknown, so
+            # live values are not reported as reading an unwatched topic (no cascade)
+            watched = set(self.topics)
         for act, sub in _items(event.get("do"), path + ("do",)):
             self.check_action(act, sub, owner=None, event_topics=watched)
 

@@ -316,6 +316,30 @@ class _TooBig(Exception):
     pass
 
 
+#: PyYAML problems that, in a system file, almost always mean a mis-indented line
+_INDENT_PROBLEMS = ("did not find expected key", "mapping values are not allowed",
+                    "expected <block end>", "could not find expected ':'",
+                    "did not find expected '-' indicator")
+
+
+def _yaml_hint(text: str, exc: yaml.MarkedYAMLError, line: int) -> str | None:
+    """A hint for PyYAML's bare message: tabs, or the indentation of a block."""
+    lines = text.splitlines()
+    near = lines[max(0, line - 2):line]
+    tab_line = next((i for i, ln in enumerate(lines, 1)
+                     if "\t" in ln[:len(ln) - len(ln.lstrip())]), None)
+    if tab_line is not None and (any("\t" in ln for ln in near) or "\t" in str(exc.problem)):
+        return (f"line {tab_line} is indented with a tab: YAML indents with spaces only")
+    text_of = f"{exc.problem or ''} {exc.context or ''}"
+    if any(p in text_of for p in _INDENT_PROBLEMS):
+        hint = ("check the indentation near this line: the keys of one map start in the "
+                "same column, a nested block is indented further (spaces, not tabs)")
+        if tab_line is not None:
+            hint += f"; line {tab_line} is indented with a tab"
+        return hint
+    return None
+
+
 def _parse_yaml(text: str, file: str) -> tuple[Document | None, list[Diagnostic]]:
     try:
         loader = _LOADER(text)
@@ -328,7 +352,8 @@ def _parse_yaml(text: str, file: str) -> tuple[Document | None, list[Diagnostic]
         line, col = (mark.line + 1, mark.column + 1) if mark else (1, 1)
         problem = exc.problem or exc.context or "invalid YAML"
         ctx = f" ({exc.context})" if exc.context and exc.problem else ""
-        return None, [_diag(file, f"invalid YAML: {problem}{ctx}", line, col)]
+        return None, [_diag(file, f"invalid YAML: {problem}{ctx}", line, col,
+                            _yaml_hint(text, exc, line))]
     except yaml.YAMLError as exc:
         return None, [_diag(file, f"invalid YAML: {exc}")]
     except RecursionError:
