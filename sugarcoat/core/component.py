@@ -178,15 +178,21 @@ class BaseComponent(LifecycleActions, LifecycleNode):
     # --- class introspection -------------------------------------------------------------
     @classmethod
     def config_class(cls) -> type[BaseComponentConfig]:
-        """The annotation of ``__init__``'s ``config`` parameter, else BaseComponentConfig."""
-        try:
-            hint = typing.get_type_hints(cls.__init__).get("config")
-        except Exception:  # noqa: BLE001 - unresolvable annotations: use the base
-            return BaseComponentConfig
-        candidates = typing.get_args(hint) or (hint,)
-        for c in candidates:
-            if isinstance(c, type) and issubclass(c, BaseComponentConfig):
-                return c
+        """The config class: the annotation of ``__init__``'s ``config`` parameter, from the
+        nearest class of the MRO that annotates it (a subclass whose ``__init__`` does not
+        inherits its parent's), else BaseComponentConfig."""
+        for klass in cls.__mro__:
+            init = vars(klass).get("__init__")
+            if init is None:
+                continue
+            try:
+                hint = typing.get_type_hints(init).get("config")
+            except Exception:  # noqa: BLE001 - unresolvable annotations: look further up
+                continue
+            candidates = typing.get_args(hint) or (hint,)
+            for c in candidates:
+                if isinstance(c, type) and issubclass(c, BaseComponentConfig):
+                    return c
         return BaseComponentConfig
 
     @classmethod

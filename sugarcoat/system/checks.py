@@ -215,7 +215,10 @@ class Checker(ActionChecks):
                 if sub and sub[0] not in written:
                     loc = self.doc.loc(fallback) if fallback else self.doc.loc(path)
                 msg = issue_message(issue)
-                self.rep.error(where, msg, issue.hint, stage="config", loc=loc,
+                hint = issue.hint
+                if msg.startswith("unknown key") and len(sub) == 1:
+                    hint = _base_config_hint(info, hint)
+                self.rep.error(where, msg, hint, stage="config", loc=loc,
                                key=msg.startswith("unknown key"))
         except Exception as exc:  # noqa: BLE001
             self.error(path + ("config",), f"invalid config: {exc}", stage="config")
@@ -361,3 +364,18 @@ class Checker(ActionChecks):
                 for path in paths:
                     self.rep.warn(path, f"nothing in this system reads '{name}'",
                                   "fine if an outside node reads it", stage="graph")
+
+
+def _base_config_hint(info: ComponentInfo, hint: str | None) -> str | None:
+    """For a class whose config class is the base one: say so, and how to declare its own."""
+    from sugarcoat.config import BaseComponentConfig
+
+    if info.config_class is not BaseComponentConfig:
+        return hint
+    cls = getattr(info.cls, "__name__", "the class")
+    own = (f"{info.type_name}'s config class is BaseComponentConfig, the base one: "
+           f"{cls}.__init__ does not annotate its config parameter. Declare a config class "
+           "('@define(kw_only=True) class MyConfig(BaseComponentConfig)') and annotate it: "
+           "'def __init__(self, component_name, config: MyConfig | None = None, **kwargs)' "
+           "(see docs/components.md)")
+    return f"{hint}; {own}" if hint else own

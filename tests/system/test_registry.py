@@ -85,3 +85,31 @@ def test_config_class_fallbacks() -> None:
     assert config_class_of(NoAnnotation) is BaseComponentConfig
     assert config_class_of(Explicit) is fakes.BatteryConfig
     assert config_class_of(fakes.Odometry) is fakes.OdometryConfig
+
+
+class _NoAnnotation(fakes._Fake):
+    """A component whose __init__ forgot the config annotation."""
+
+    def __init__(self, component_name: str, config=None) -> None:  # noqa: ANN001
+        self.config = config
+
+
+def test_unknown_config_keys_of_a_class_without_config_annotation_say_why(tmp_path) -> None:
+    from sugarcoat.system.validate import validate_file
+
+    path = tmp_path / "s.yaml"
+    path.write_text("version: 1\nname: s\ncomponents:\n"
+                    "  m: {type: my.thing, config: {speed: 2.0, loop_rate: 5.0}}\n")
+    registry = Registry(components={**fakes.FAKE_COMPONENTS, "my.thing": _NoAnnotation},
+                        entry_points=False)
+    result = validate_file(path, registry)
+    [err] = result.errors
+    assert err.message == "unknown key 'speed'" and err.path == "components.m.config.speed"
+    assert "config class is BaseComponentConfig, the base one" in (err.hint or "")
+    assert "_NoAnnotation.__init__" in err.hint
+    assert "config: MyConfig | None = None" in err.hint
+    # a class that has its own config class gets no such hint
+    path.write_text("version: 1\nname: s\ncomponents:\n"
+                    "  b: {type: demo.battery, config: {speeed: 2.0}}\n")
+    [err] = validate_file(path, registry).errors
+    assert "base one" not in (err.hint or "")
