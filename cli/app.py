@@ -17,6 +17,7 @@ __all__ = ["VERB_MODULES", "app", "build_app", "main"]
 VERB_MODULES: tuple[str, ...] = (
     "sugarcoat.cli.validate",
     "sugarcoat.cli.graph",
+    "sugarcoat.cli.config",
     "sugarcoat.cli.types",
     "sugarcoat.cli.components",
     "sugarcoat.cli.schema",

@@ -1,4 +1,4 @@
-"""``sugar graph FILE [-o FILE] [--format dot|mermaid|svg|png]``: draw a system.
+"""``sugar graph FILE [NAME:=VALUE...] [-o FILE] [--format dot|mermaid|svg|png]``: draw a system.
 
 DOT on stdout by default; svg/png through Graphviz ``dot``. An invalid file prints its
 diagnostics and exits 1; an unreadable one exits 2.
@@ -13,7 +13,6 @@ from typing import Annotated
 import typer
 from sugarcoat.cli._output import (
     EXIT_INVALID,
-    EXIT_USAGE,
     OutputFormat,
     exit_with,
     fail,
@@ -35,20 +34,19 @@ class GraphFormat(enum.StrEnum):
 
 def graph(
     file: Annotated[str, typer.Argument(help="a system file", metavar="FILE", show_default=False)],
+    assignments: Annotated[list[str] | None, typer.Argument(
+        help="arguments of the file", metavar="[NAME:=VALUE]...", show_default=False)] = None,
     output: Annotated[str | None, typer.Option("--output", "-o",
                                                help="write here instead of stdout")] = None,
     fmt: Annotated[GraphFormat, typer.Option("--format", "-f",
                                              help="dot, mermaid, svg or png")] = GraphFormat.dot,
 ) -> None:
     """Draw the system: components, topics, events, depends_on."""
-    from sugarcoat.system.graph import GraphError, render_graph, to_dot, to_mermaid
-    from sugarcoat.system.load import UnreadableFileError
-    from sugarcoat.system.validate import validate_file
+    from sugarcoat.cli._args import parse_items, validate_with_args
 
-    try:
-        result = validate_file(file)
-    except UnreadableFileError as exc:
-        fail(exc.message, code=EXIT_USAGE)
+    from sugarcoat.system.graph import GraphError, render_graph, to_dot, to_mermaid
+
+    result = validate_with_args(file, parse_items(assignments or []))
     if result.model is None:
         print_diagnostics(result.diagnostics, OutputFormat.text, sys.stderr)
         fail(f"{file} is invalid: no graph drawn", code=EXIT_INVALID)

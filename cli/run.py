@@ -1,4 +1,6 @@
-"""``sugar run FILE``: validate, plan, bring the system up, supervise, shut down cleanly.
+"""``sugar run FILE [NAME:=VALUE...]``: validate, plan, bring the system up, supervise, shut down.
+
+``NAME:=VALUE`` items set the file's arguments (``--show-args`` lists them and exits).
 
 Options: ``--mode threads|processes`` (default: the file's ``launch.mode``), ``--only NAMES``
 (a comma-separated subset; their ``depends_on`` come too), ``--dry-run`` (print the resolved
@@ -42,15 +44,12 @@ class Mode(enum.StrEnum):
     processes = "processes"
 
 
-def _load(file: str) -> Any:
-    from sugarcoat.system.diagnostics import has_errors
-    from sugarcoat.system.load import UnreadableFileError
-    from sugarcoat.system.validate import validate_file
+def _load(file: str, assignments: list[str]) -> Any:
+    from sugarcoat.cli._args import parse_items, validate_with_args
 
-    try:
-        result = validate_file(file)
-    except UnreadableFileError as exc:
-        fail(exc.message, code=EXIT_USAGE)
+    from sugarcoat.system.diagnostics import has_errors
+
+    result = validate_with_args(file, parse_items(assignments))
     if has_errors(result.diagnostics):
         print_diagnostics(result.diagnostics, OutputFormat.text, stream=sys.stderr)
         fail(f"{file}: invalid system file, nothing started")
@@ -182,6 +181,8 @@ def _outcomes(rec: Any) -> str:
 def run(
     file: Annotated[str, typer.Argument(help="the system file (.yaml, .yml, .toml)",
                                         metavar="FILE", show_default=False)],
+    assignments: Annotated[list[str] | None, typer.Argument(
+        help="arguments of the file", metavar="[NAME:=VALUE]...", show_default=False)] = None,
     mode: Annotated[Mode | None, typer.Option(
         "--mode", help="threads | processes (default: the file's launch.mode)")] = None,
     only: Annotated[str | None, typer.Option(
@@ -197,12 +198,18 @@ def run(
         "--live/--no-live", help="live status table (default: on a terminal)")] = None,
     fmt: Annotated[OutputFormat, typer.Option(
         "--format", "-f", help="--dry-run output: text or json")] = OutputFormat.text,
+    show: Annotated[bool, typer.Option(
+        "--show-args", help="list the file's arguments (type, default, description)")] = False,
 ) -> None:
     """Bring a system up as managed lifecycle nodes; Ctrl-C ends it cleanly."""
     from sugarcoat.errors import ActivationTimeoutError, SugarcoatError
     from sugarcoat.system.build import build_launcher, make_plan
 
-    model = _load(file)
+    if show:
+        from sugarcoat.cli._args import show_args
+
+        show_args([file])
+    model = _load(file, assignments or [])
     names = _only_names(only, model)
     try:
         if dry_run:

@@ -1,7 +1,9 @@
-"""``sugar validate FILE... [--strict] [--format text|json]``: check system files.
+"""``sugar validate FILE... [NAME:=VALUE...] [--strict] [--format text|json] [--show-args]``.
 
-Exit 0 when every file is valid, 1 when one has an error (or, with ``--strict``, a
-warning), 2 when a file cannot be read.
+Checks system files. Exit 0 when every file is valid, 1 when one has an error (or, with
+``--strict``, a warning), 2 when a file cannot be read or an argument is wrong (unknown to
+a file, or a value not fitting its type or choices). ``NAME:=VALUE`` items apply to every
+file; ``--show-args`` lists each file's arguments instead of validating.
 """
 
 from __future__ import annotations
@@ -24,24 +26,41 @@ __all__ = ["validate", "register"]
 
 
 def validate(
-    files: Annotated[list[str], typer.Argument(
-        help="system files (.yaml, .yml, .toml)", metavar="FILE", show_default=False)],
+    items: Annotated[list[str], typer.Argument(
+        help="system files (.yaml, .yml, .toml), then NAME:=VALUE arguments",
+        metavar="FILE... [NAME:=VALUE]...", show_default=False)],
     strict: Annotated[bool, typer.Option("--strict", help="warnings fail too")] = False,
     fmt: Annotated[OutputFormat, typer.Option(
         "--format", "-f", help="text lines or a JSON list")] = OutputFormat.text,
+    show: Annotated[bool, typer.Option(
+        "--show-args", help="list the files' arguments (type, default, description)")] = False,
 ) -> None:
     """Check system files like a compiler: every error with FILE:LINE:COL and a hint."""
+    from sugarcoat.cli._args import parse_items, show_args, split_items
+
+    from sugarcoat.system.args import ArgUsageError
     from sugarcoat.system.diagnostics import has_errors
     from sugarcoat.system.load import UnreadableFileError
     from sugarcoat.system.validate import validate_file
 
+    files, assignments = split_items(items)
+    if not files:
+        print_error("no system file given")
+        exit_with(EXIT_USAGE)
+    if show:
+        show_args(files)
+    args = parse_items(assignments)
     code = EXIT_OK
     everything = []
     for name in files:
         try:
-            result = validate_file(name)
+            result = validate_file(name, args=args)
         except UnreadableFileError as exc:
             print_error(exc.message)
+            code = EXIT_USAGE
+            continue
+        except ArgUsageError as exc:
+            print_error(f"{name}: {exc.message}", exc.hint)
             code = EXIT_USAGE
             continue
         everything.extend(result.diagnostics)

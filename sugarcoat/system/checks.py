@@ -228,10 +228,7 @@ class Checker(ActionChecks):
         """Position of a condition part: the ``when`` value plus the offset inside it."""
         if where:
             return self.doc.loc(when_path + where)
-        base = self.doc.loc(when_path)
-        if offset < 0 or base.quote in ("|", ">"):
-            return base
-        return Loc(base.line, base.col + offset + (1 if base.quote else 0))
+        return self.doc.string_loc(when_path, offset)
 
     def check_event(self, name: str, event: dict[str, Any], path: PathT) -> None:
         """Parse and check an event's condition, then its actions."""

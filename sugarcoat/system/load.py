@@ -70,6 +70,10 @@ class Document:
         locs: key path → position of the value (a :class:`Loc`, or for YAML the node,
             converted on demand by :meth:`loc`).
         key_locs: key path → position of the key naming the value (same forms).
+        files: key path → the file its value was written in, for values merged from an
+            included file (the longest prefix of a path wins; absent: ``file``).
+        shifts: key path of a rewritten string (substitutions, qualified names) → its
+            offset maps, oldest first (see :func:`sugarcoat.system.substitute.map_back`).
     """
 
     file: str
@@ -77,6 +81,30 @@ class Document:
     data: Any
     locs: dict[PathT, Any] = attrs.field(factory=dict)
     key_locs: dict[PathT, Any] = attrs.field(factory=dict)
+    files: dict[PathT, str] = attrs.field(factory=dict)
+    shifts: dict[PathT, Any] = attrs.field(factory=dict)
+
+    def file_of(self, path: PathT) -> str:
+        """The file the value at ``path`` was written in."""
+        if self.files:
+            path = tuple(path)
+            for n in range(len(path), 0, -1):
+                found = self.files.get(path[:n])
+                if found is not None:
+                    return found
+        return self.file
+
+    def string_loc(self, path: PathT, offset: int) -> Loc:
+        """Position of character ``offset`` of the (possibly rewritten) string at ``path``."""
+        base = self.loc(path)
+        if offset < 0 or base.quote in ("|", ">"):
+            return base
+        maps = self.shifts.get(tuple(path))
+        if maps:
+            from sugarcoat.system.substitute import map_back
+
+            offset = map_back(maps, offset)
+        return Loc(base.line, base.col + offset + (1 if base.quote else 0))
 
     def loc(self, path: PathT) -> Loc:
         """Position of the value at ``path``, else of its nearest ancestor, else 1:1."""

@@ -35,6 +35,9 @@ __all__ = [
     "ComponentSpec",
     "EventSpec",
     "SystemFile",
+    "ArgSpec",
+    "IncludeSpec",
+    "ARG_TYPES",
     "field",
 ]
 
@@ -49,6 +52,7 @@ FALLBACK_KEYS = ("on_any_fail", "on_component_fail", "on_algorithm_fail", "on_sy
 COMPONENT_BUILTIN_ACTIONS = ("start", "stop", "restart", "reconfigure", "set_param",
                              "set_params")
 RUN_TYPES = ("timed", "event", "server", "action_server")
+ARG_TYPES = ("str", "int", "float", "bool")
 
 
 def field(doc: str, *, key: str | None = None, schema: dict[str, Any] | None = None,
@@ -294,6 +298,39 @@ class EventSpec:
 
 
 @attrs.define(kw_only=True)
+class ArgSpec:
+    """An argument of the file: given as NAME:=VALUE or by an including file."""
+
+    type: str = field("the value's type", default="str", schema={"enum": list(ARG_TYPES)})
+    default: Any = field("the value when none is given (none: the argument is required); "
+                         "may use $(var), $(env), $(dirname)", default=None,
+                         schema={"type": ["string", "number", "boolean"]})
+    description: str = field("what the argument is for", default="",
+                             schema={"type": "string"})
+    choices: list[Any] | None = field("the allowed values", default=None,
+                                      schema={"type": "array", "minItems": 1,
+                                              "items": {"type": ["string", "number",
+                                                                 "boolean"]}})
+    value: Any = field("the value it had (given or default)", internal=True, default=None)
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
+class IncludeSpec:
+    """Another system file whose topics, components and events join this one."""
+
+    file: str = field("the system file, relative to this one", schema={"type": "string",
+                                                                       "minLength": 1})
+    namespace: str | None = field("qualifies its names (lidar → NAMESPACE_lidar) and puts "
+                                  "its ROS names under /NAMESPACE/", default=None,
+                                  schema={"type": "string", "pattern": IDENT})
+    args: dict[str, Any] = field("values of its args", factory=dict,
+                                 schema={"type": "object",
+                                         "propertyNames": {"pattern": IDENT}})
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
 class SystemFile:
     """A whole system: topics, components, events, and how it runs."""
 
@@ -305,6 +342,10 @@ class SystemFile:
     launch: LaunchSpec = field("how the system runs", factory=LaunchSpec)
     topics: dict[str, TopicSpec] = field("topic key to topic", factory=dict)
     events: dict[str, EventSpec] = field("event name to event", factory=dict)
+    args: dict[str, ArgSpec] = field("arguments: name to declaration; used as $(var NAME)",
+                                     factory=dict, eq=False)
+    include: list[IncludeSpec] = field("system files merged into this one", factory=list,
+                                       eq=False)
     file: str = field("the file it was read from", internal=True, default="", eq=False)
     loc: Loc | None = _loc()
 

@@ -17,7 +17,7 @@ import contextlib
 import functools
 import gc
 import os
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +33,7 @@ from sugarcoat.system.diagnostics import (
     format_path,
     has_errors,
 )
+from sugarcoat.system.expand import Expansion, arg_specs, expand_document
 from sugarcoat.system.load import Document, Loc, load_document, parse_text
 from sugarcoat.system.model import SUPPORTED_VERSIONS, SystemFile
 from sugarcoat.system.registry import Registry, default_registry
@@ -59,10 +60,12 @@ class ValidationResult:
     """
 
     def __init__(self, model: SystemFile | Callable[[], SystemFile] | None,
-                 diagnostics: list[Diagnostic], file: str = "") -> None:
+                 diagnostics: list[Diagnostic], file: str = "",
+                 expansion: Expansion | None = None) -> None:
         self._model = model
         self.diagnostics = diagnostics
         self.file = file
+        self.expansion = expansion
 
     @property
     def model(self) -> SystemFile | None:
@@ -111,14 +114,15 @@ class Reporter:
                 tuple(path) in self._error_paths:
             return  # one error per value: the earliest stage that finds it wins
         loc = loc or (self.doc.key_loc(path) if key else self.doc.loc(path))
-        ident = (loc.line, loc.col, message)
+        file = self.doc.file_of(path)
+        ident = (file, loc.line, loc.col, message)
         if ident in self._seen:
             return
         self._seen.add(ident)
         if severity == ERROR:
             self._error_paths.add(tuple(path))
         self.diags.append(Diagnostic(
-            severity=severity, message=message, hint=hint, stage=stage, file=self.doc.file,
+            severity=severity, message=message, hint=hint, stage=stage, file=file,
             path=format_path(path),
             line=loc.line, col=loc.col))
 
@@ -278,10 +282,32 @@ def validate_document(doc: Document, registry: Registry | None = None,
     return ValidationResult(model, rep.diags, doc.file)
 
 
-def _finish(result: ValidationResult, parse_diags: list[Diagnostic]) -> ValidationResult:
+def _finish(result: ValidationResult, parse_diags: list[Diagnostic],
+            expansion: Expansion | None = None) -> ValidationResult:
     diags = sorted([*parse_diags, *result.diagnostics], key=Diagnostic.sort_key)
     model = result._model if not has_errors(diags) else None
-    return ValidationResult(model, diags, result.file)
+    if model is not None and expansion is not None and expansion.decls:
+        model = functools.partial(_with_args, model, expansion)
+    return ValidationResult(model, diags, result.file, expansion)
+
+
+def _with_args(build: Callable[[], SystemFile], expansion: Expansion) -> SystemFile:
+    model = build()
+    model.args = arg_specs(expansion)
+    return model
+
+
+def _expanded(doc: Document, args: Mapping[str, str] | None, real: str | os.PathLike[str],
+              env: Mapping[str, str] | None, registry: Registry | None,
+              base_dir: str | os.PathLike[str] | None,
+              parse_diags: list[Diagnostic]) -> ValidationResult:
+    """Expand (args, substitutions, includes), then every later stage."""
+    expansion = expand_document(doc, args, real_path=real, env=env)
+    diags = [*parse_diags, *expansion.diagnostics]
+    if has_errors(expansion.diagnostics):
+        return ValidationResult(None, sorted(diags, key=Diagnostic.sort_key), doc.file,
+                                expansion)
+    return _finish(validate_document(expansion.doc, registry, base_dir), diags, expansion)
 
 
 @contextlib.contextmanager
@@ -298,44 +324,57 @@ def _no_gc() -> Iterator[None]:
 
 def validate_text(text: str, file: str = "<string>", fmt: str = "yaml",
                   registry: Registry | None = None,
-                  base_dir: str | os.PathLike[str] | None = None) -> ValidationResult:
-    """Validate system-file text (``fmt`` is ``yaml`` or ``toml``)."""
+                  base_dir: str | os.PathLike[str] | None = None,
+                  args: Mapping[str, str] | None = None,
+                  env: Mapping[str, str] | None = None) -> ValidationResult:
+    """Validate system-file text (``fmt`` is ``yaml`` or ``toml``).
+
+    ``args`` and ``env`` are as for :func:`validate_file`; includes and ``$(dirname)``
+    are relative to ``base_dir`` (default: the working directory).
+    """
     with _no_gc():
         doc, diags = parse_text(text, file, fmt)
         if doc is None:
             return ValidationResult(None, diags, file)
-        return _finish(validate_document(doc, registry, base_dir or os.getcwd()), diags)
+        base = base_dir or os.getcwd()
+        return _expanded(doc, args, Path(base) / Path(file).name, env, registry, base, diags)
 
 
-def validate_file(path: str | os.PathLike[str], registry: Registry | None = None
-                  ) -> ValidationResult:
+def validate_file(path: str | os.PathLike[str], registry: Registry | None = None,
+                  args: Mapping[str, str] | None = None,
+                  env: Mapping[str, str] | None = None) -> ValidationResult:
     """Validate a system file.
 
     Args:
         path: a ``.yaml``/``.yml`` or ``.toml`` file.
         registry: where component types and actions come from (default: installed).
+        args: argument values as given on the command line (``NAME`` → text).
+        env: the environment ``$(env NAME)`` reads (default: ``os.environ``).
 
     Returns:
-        The model (``None`` when invalid) and every diagnostic.
+        The model (``None`` when invalid), every diagnostic, and the expansion.
 
     Raises:
         UnreadableFileError: the file is missing, a directory or unreadable (usage error).
+        ArgUsageError: an argument in ``args`` is not declared or its value does not fit.
     """
     with _no_gc():
         doc, diags = load_document(path)
         if doc is None:
             return ValidationResult(None, diags, str(path))
-        return _finish(validate_document(doc, registry, Path(path).resolve().parent), diags)
+        return _expanded(doc, args, path, env, registry, Path(path).resolve().parent, diags)
 
 
-def load_system(path: str | os.PathLike[str], registry: Registry | None = None) -> SystemFile:
+def load_system(path: str | os.PathLike[str], registry: Registry | None = None,
+                args: Mapping[str, str] | None = None) -> SystemFile:
     """Validate a system file and return its model.
 
     Raises:
         SystemFileError: the file is invalid; ``.diagnostics`` lists every problem.
         UnreadableFileError: the file cannot be read.
+        ArgUsageError: a bad argument in ``args``.
     """
-    result = validate_file(path, registry)
+    result = validate_file(path, registry, args)
     if result.model is None:
         errors = result.errors
         first = errors[0].to_text() if errors else "invalid system file"

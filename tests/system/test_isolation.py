@@ -22,11 +22,17 @@ def test_importing_sugarcoat_system_does_not_import_rclpy() -> None:
         "import sys\n"
         "import sugarcoat.system\n"
         "from sugarcoat.system import (conditions, diagnostics, graph, load, model, registry,"
-        " schema, validate, checks, fill, typecheck, fastschema, tomlpos)\n"
+        " schema, validate, checks, fill, typecheck, fastschema, tomlpos, args, substitute,"
+        " expand, qualify, expanded)\n"
         "import sugarcoat.cli.app, sugarcoat.cli.validate, sugarcoat.cli.graph\n"
+        "import sugarcoat.cli.config\n"
         "from tests.system.fakes import fake_registry\n"
         "r = validate.validate_file('examples/systems/battery_patrol.yaml', fake_registry())\n"
         "assert r.model is not None\n"
+        "r = validate.validate_file('examples/systems/two_batteries.yaml', fake_registry(),"
+        " args={'rear_start': '40'})\n"
+        "assert r.model is not None\n"
+        "expanded.dump(expanded.expanded_data(r.expansion.doc.data, '.'), 'toml')\n"
         "graph.to_dot(r.model)\n"
         "print('rclpy' in sys.modules)\n")
     assert proc.returncode == 0, proc.stderr

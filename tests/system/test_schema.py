@@ -13,7 +13,8 @@ from sugarcoat.system.load import load_document
 from sugarcoat.system.schema import DEFAULT_SCHEMA_PATH, main, schema_text, system_schema
 
 ROOT = Path(__file__).resolve().parents[2]
-CASES = sorted((ROOT / "tests" / "system" / "cases").glob("*")) + sorted(
+CASES = sorted(p for p in (ROOT / "tests" / "system" / "cases").glob("**/*") if p.is_file()) \
+    + sorted(
     (ROOT / "examples" / "systems").glob("*.*"))
 
 

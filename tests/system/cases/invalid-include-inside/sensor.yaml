@@ -1,0 +1,18 @@
+version: 1
+name: sensor
+args:
+  start: {type: float, default: 80.0}
+topics:
+  level: {name: /battery_level, type: Float32}
+components:
+  battery:
+    type: demo.batery
+    outputs: [level]
+  watcher:
+    type: demo.watcher
+    inputs: [levl]
+    config: {threshold: $(var strt)}
+events:
+  low:
+    when: level.data < 10 and level.dat > 3
+    do: [watcher.set_treshold]
