@@ -7,8 +7,9 @@ signatures for introspection.
 
 Rules (checked by the decorators):
 
-* the return annotation must be ``bool`` or ``None`` (or ``bool | None``), checked at
-  decoration: a missing or other annotation raises :class:`~sugarcoat.errors.ComponentError`;
+* the return annotation is checked at decoration: a fallback returns ``bool`` or ``None``
+  (or ``bool | None``); an action may return any JSON-able value but must say so (a
+  missing annotation raises :class:`~sugarcoat.errors.ComponentError`);
 * the method must be called on a ``LifecycleNode`` (a ``BaseComponent``);
 * ``@component_action(active=True)``: the component must be ``active`` when called, else
   :class:`~sugarcoat.errors.LifecycleError` is **raised** (over ExecuteMethod this becomes
@@ -68,8 +69,11 @@ class ActionSpec:
         return list(self.signature.parameters.values())[1:]
 
 
-def _check_return(func: Callable[..., Any]) -> None:
+def _check_return(func: Callable[..., Any], kind: str = "fallback") -> None:
+    """An action may return any JSON-able value (annotated); a fallback bool or None."""
     ann = inspect.signature(func).return_annotation
+    if kind == "action" and ann is not inspect.Signature.empty:
+        return
     ok = ann is bool or ann is None or ann is type(None)
     if not ok and isinstance(ann, str):
         ok = ann.replace(" ", "").strip("'\"") in {s.replace(" ", "") for s in _OK_RETURNS}
@@ -80,10 +84,13 @@ def _check_return(func: Callable[..., Any]) -> None:
         ok = bool(args) and args <= {bool, type(None)}
     if not ok:
         got = "no annotation" if ann is inspect.Signature.empty else repr(ann)
+        what = ("must be annotated with what it returns (bool or None for success, any "
+                "JSON-able type for a result)") if kind == "action" else \
+            "must be annotated to return bool or None"
         raise ComponentError(
-            f"{func.__qualname__} must be annotated to return bool or None",
+            f"{func.__qualname__} {what}",
             path=func.__qualname__,
-            expected="-> bool or -> None",
+            expected="-> bool or -> None" if kind == "fallback" else "a return annotation",
             got=got,
             hint="add a return annotation, e.g. `def halt(self) -> bool:`",
         )
@@ -112,7 +119,7 @@ def _decorate(
 ) -> Callable[..., Any]:
     if not callable(func):
         raise ComponentError(f"@component_{kind} must decorate a method", got=func)
-    _check_return(func)
+    _check_return(func, kind)
     name = func.__name__
 
     @functools.wraps(func)

@@ -45,6 +45,7 @@ from sugarcoat.utils import ACTION_ATTR, ActionSpec
 from .fallbacks import ComponentFallbacks, FallbackRunner
 from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
+from .node_init import DeferredNode, check_node_name, ros_ready
 from .parameters import ParameterBridge
 from .run_types import ComponentRunType, RunTypeRunner, TimedRunner, make_runner
 from .services import ComponentServices
@@ -78,8 +79,11 @@ def _collect_actions(cls: type) -> dict[str, ActionSpec]:
     return found
 
 
-class BaseComponent(LifecycleActions, LifecycleNode):
+class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
     """A Sugarcoat component (see the module docstring).
+
+    Construction needs no ROS: when ROS is not initialised yet the rclpy node is created
+    later, by the Launcher or on first ROS use (:mod:`sugarcoat.core.node_init`).
 
     Args:
         component_name: the node name.
@@ -117,6 +121,7 @@ class BaseComponent(LifecycleActions, LifecycleNode):
         run_type: str | ComponentRunType | None = None,
         **kwargs: Any,
     ) -> None:
+        self._record_node(check_node_name(component_name), kwargs)
         cfg_cls = self.config_class()
         if config is None:
             self.config = cfg_cls()
@@ -135,45 +140,58 @@ class BaseComponent(LifecycleActions, LifecycleNode):
                 f"config of {type(self).__name__} must be a {cfg_cls.__name__}",
                 path="config", expected=cfg_cls.__name__, got=type(config).__name__,
             )
-        try:
-            super().__init__(component_name, **kwargs)
-        except Exception as exc:  # noqa: BLE001 - say what is wrong, in our error family
-            ctx = kwargs.get("context")
-            not_init = ctx is not None and not ctx.ok() or "init" in str(exc).lower()
+        ctx = kwargs.get("context")
+        if ctx is not None and not ros_ready(ctx):
             raise ComponentError(
-                f"cannot create component {component_name!r}: {type(exc).__name__}: {exc}",
-                path=component_name,
-                hint="call rclpy.init() (or pass context=) before building components"
-                if not_init else "a component name is a ROS node name: [A-Za-z][A-Za-z0-9_]*",
-            ) from exc
-        self._install_safe_change_state()
+                f"cannot create component {component_name!r}: its context is not initialised",
+                path=component_name, hint="call rclpy.init(context=...) first",
+            )
         self.config_file = str(config_file) if config_file is not None else None
         self._fallbacks = ComponentFallbacks()
         self._fallback_runner: FallbackRunner | None = None
-        self.callback_group = callback_group or self.default_callback_group
+        # None: the node's default group (rclpy puts an entity made with None there)
+        self._callback_group = callback_group
         self.main_action_type = main_action_type
         self.main_srv_type = main_srv_type
         self.run_type = ComponentRunType.from_value(run_type or self.default_run_type)
         self.health_status = Status(lambda: self.lifecycle_state_id)
         self._wiring = IOWiring(
-            self, inputs or [], outputs or [], self.callback_group,
+            self, inputs or [], outputs or [], callback_group,
             on_input=self._on_input, on_error=self._report_exception,
         )
         self._params = ParameterBridge(self, lambda: self.config, self._on_config_changed)
-        self._runtime_services = ComponentServices(self, self.callback_group)
+        self._runtime_services = ComponentServices(self, callback_group)
         self._status_pub: StatusPublisher | None = None
-        try:
-            self.fallbacks = fallbacks  # type: ignore[assignment]
-        except Exception:
-            LifecycleNode.destroy_node(self)  # do not leak the half-built node
-            raise
         self._runner: RunTypeRunner | None = None
         # held by each step; stopping the run type waits (bounded) for a running step, so
         # a deactivate/cleanup from another thread never destroys what a step is using
         self._step_lock = threading.RLock()
         self._event_actions: list[tuple[Any, Any]] = []
         self._event_watcher: Any = None
+        self.fallbacks = fallbacks  # type: ignore[assignment]
         self._apply_log_level()
+        if ros_ready(ctx):  # ROS is there: the node now, as a plain LifecycleNode would
+            try:
+                self.rclpy_init_node()
+            except Exception:
+                self._forget_node()
+                raise
+
+    def _node_created(self) -> None:
+        """The rclpy node exists: make change_state safe, apply the log level."""
+        self._install_safe_change_state()
+        self._apply_log_level()
+
+    @property
+    def callback_group(self) -> Any:
+        """The group of every entity the component creates (default: the node's)."""
+        if self._callback_group is None and self.has_ros_node:
+            return self.default_callback_group
+        return self._callback_group
+
+    @callback_group.setter
+    def callback_group(self, group: Any) -> None:
+        self._callback_group = group
 
     # --- class introspection -------------------------------------------------------------
     @classmethod
@@ -389,7 +407,10 @@ class BaseComponent(LifecycleActions, LifecycleNode):
         return _SUCCESS  # back to unconfigured
 
     def destroy_node(self) -> None:
-        """Stop the timers and collaborators, then destroy the node."""
+        """Stop the timers and collaborators, then destroy the node (if it was made)."""
+        if not self.has_ros_node:
+            self._forget_node()  # never created: nothing to destroy, no node from now on
+            return
         try:
             self._teardown_configured()
         except Exception as exc:  # noqa: BLE001 - destroying anyway

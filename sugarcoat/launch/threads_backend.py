@@ -34,14 +34,20 @@ _log = logging.getLogger("sugarcoat.launch.threads")
 ESCALATION_EXIT_S = 3.0
 
 
+def _has_node(component: Any) -> bool:
+    """False for a component whose rclpy node is not created yet (built before ROS)."""
+    return bool(getattr(component, "has_ros_node", True))
+
+
 class ThreadsBackend:
     """Runs components in this process.
 
     Args:
-        components: live nodes (built by the caller in an initialised context) and/or
-            :class:`ComponentSpec` (built here, in ``context``).
-        context: the rclpy context; None → the context of the first live node, else a new
-            one owned (initialised and shut down) by this backend.
+        components: live nodes and/or :class:`ComponentSpec` (built here, in
+            ``context``). A component built before ROS was initialised (no node yet) gets
+            its node here, in ``context``.
+        context: the rclpy context; None → the context of the first live node that has
+            one, else a new one owned (initialised and shut down) by this backend.
         namespace: namespace for components built from specs.
         executor: :data:`sugarcoat.launch.executors.STRATEGIES` entry.
     """
@@ -62,7 +68,8 @@ class ThreadsBackend:
         self._strategy = executor
         self._owns_context = False
         if context is None:
-            live = [c for c in components if not isinstance(c, ComponentSpec)]
+            live = [c for c in components
+                    if not isinstance(c, ComponentSpec) and _has_node(c)]
             context = live[0].context if live else None
         if context is None:
             import rclpy
@@ -102,6 +109,8 @@ class ThreadsBackend:
             else:
                 node = item
                 name = node.get_name()
+                if not _has_node(node):  # built before ROS was up: its node, here
+                    node.rclpy_init_node(context=self.context)
             self.nodes[name] = node
             self.driver.add(name, node)
             names.append(name)

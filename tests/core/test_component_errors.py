@@ -45,9 +45,34 @@ class Hooked(BaseComponent):
         self._hook("shutdown")
 
 
-def test_needs_rclpy_init() -> None:
+def test_built_before_rclpy_init_needs_it_for_ros_use() -> None:
+    """Construction is ROS-free (upstream recipes build components before rclpy.init());
+    a ROS use before ROS is up says what to do, and getattr(..., default) keeps working."""
+    from rclpy.lifecycle import LifecycleNode
+
+    comp = Hooked("no_init_comp", config={"speed": 1.5})
+    assert isinstance(comp, LifecycleNode) and not comp.has_ros_node
+    assert comp.get_name() == "no_init_comp" and comp.lifecycle_state == "unconfigured"
+    assert comp.config.speed == 1.5 and comp.get_fully_qualified_name() == "/no_init_comp"
     with pytest.raises(ComponentError, match="rclpy.init"):
-        BaseComponent("no_init_comp")
+        comp.start()
+    with pytest.raises(ComponentError, match="rclpy.init"):
+        comp.rclpy_init_node()
+    assert getattr(comp, "executor", "none") == "none"
+    with pytest.raises(ComponentError, match="ROS node name"):
+        BaseComponent("bad-name")
+    comp.destroy_node()
+    assert comp.lifecycle_state == "finalized"
+
+
+@pytest.mark.ros
+def test_built_before_rclpy_init_gets_its_node_later(ros_context) -> None:
+    comp = Hooked("late_node_comp")
+    comp.rclpy_init_node(context=ros_context)
+    assert comp.has_ros_node and comp.context is ros_context
+    with Spinner(ros_context, comp):
+        assert comp.start() and comp.lifecycle_state == "active"
+        assert comp.calls == ["configure", "activate"]
 
 
 @pytest.mark.ros
