@@ -185,3 +185,15 @@ def test_a_required_argument_given_by_the_include_and_args_from_the_library() ->
     model = _model(path, {"rear_start": "12"}).model
     assert model.args["rear_start"].value == 12.0
     assert model.components["rear_battery"].config["initial_level"] == 12.0
+
+
+def test_yaml_includes_toml_from_a_subfolder_with_its_own_dirname() -> None:
+    case = CASES / "valid-include-mixed"
+    result = _model(case / "main.yaml", {})
+    comp = result.model.components["left_battery"]
+    assert comp.config_file == str(case / "parts" / "pack_config.yaml")
+    assert comp.config == {"initial_level": 40.0, "log_level": "info"}
+    assert result.model.topics["left_level"].name == "left/level"
+    data = expanded_data(result.expansion.doc.data, case)
+    assert data["topics"]["left_level"]["name"] == "/robot/left/level"
+    assert result.expansion.files == [str(case / "parts" / "pack.toml")]

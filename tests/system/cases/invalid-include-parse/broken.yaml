@@ -1,0 +1,3 @@
+version: 1
+components:
+  b: {type: demo.battery

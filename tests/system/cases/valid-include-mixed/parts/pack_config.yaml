@@ -1,0 +1,1 @@
+drain_per_second: 0.5
