@@ -54,7 +54,7 @@ def show_args(files: Iterable[str]) -> None:
     from rich.table import Table
     from rich.text import Text
 
-    from sugarcoat.system.expand import declared_args
+    from sugarcoat.system.args import declared_args
     from sugarcoat.system.load import UnreadableFileError, load_document
 
     out = console()

@@ -18,7 +18,7 @@ import attrs
 
 from sugarcoat.errors import SugarcoatError
 from sugarcoat.system.diagnostics import PathT, did_you_mean
-from sugarcoat.system.model import ARG_TYPES
+from sugarcoat.system.model import ARG_TYPES, ArgSpec
 
 __all__ = [
     "ARG_TYPES",
@@ -275,4 +275,21 @@ def describe(decl: ArgDecl) -> dict[str, Any]:
             "choices": list(decl.choices) if decl.choices is not None else None}
 
 
-__all__ += ["check_given"]
+def declared_args(doc: Any) -> dict[str, ArgDecl]:
+    """The argument declarations of a parsed file (malformed ones left out)."""
+    if not isinstance(doc.data, dict):
+        return {}
+    return parse_decls(doc.data.get("args"), lambda *a, **k: None)
+
+
+def arg_specs(expansion: Any) -> dict[str, ArgSpec]:
+    """The top file's declarations (of an :class:`~sugarcoat.system.expand.Expansion`) as
+    model nodes, with the values they had."""
+    doc = expansion.doc
+    return {name: ArgSpec(type=d.type, default=d.default, description=d.description,
+                          choices=list(d.choices) if d.choices is not None else None,
+                          value=expansion.values.get(name), loc=doc.key_loc(d.path))
+            for name, d in expansion.decls.items()}
+
+
+__all__ += ["check_given", "declared_args", "arg_specs"]

@@ -17,6 +17,7 @@ Bounds (see SECURITY.md): include depth :data:`MAX_INCLUDE_DEPTH`, include insta
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -39,11 +40,12 @@ from sugarcoat.system.diagnostics import (
     format_path,
 )
 from sugarcoat.system.load import Document, UnreadableFileError, load_document
-from sugarcoat.system.model import SUPPORTED_VERSIONS, ArgSpec
-from sugarcoat.system.qualify import SECTIONS, qualify_section_item, rename_path
+from sugarcoat.system.model import IDENT, SUPPORTED_VERSIONS
+from sugarcoat.system.qualify import SECTIONS, absolute_paths, qualify_section_item, rename_path
 from sugarcoat.system.substitute import (
     Piece,
     SubstitutionError,
+    any_substitution,
     has_substitution,
     substitute,
 )
@@ -55,8 +57,6 @@ __all__ = [
     "MAX_SUBSTITUTED_CHARS",
     "Expansion",
     "expand_document",
-    "declared_args",
-    "arg_specs",
 ]
 
 MAX_INCLUDE_DEPTH = 8
@@ -138,7 +138,7 @@ class _Expander:
             out[key] = self.walk(doc, value, (key,), values, decls, base, shifts)
         view = _View(out, dict(doc.locs), dict(doc.key_locs), {}, shifts)
         if not top:
-            _absolute_config_files(out, base)
+            absolute_paths(out, base)
         includes = out.pop("include", None)
         if includes is not None:
             self.includes(doc, view, includes, chain)
@@ -432,18 +432,7 @@ class _Expander:
 
 
 def _is_ident(text: str) -> bool:
-    return text[:1].isalpha() and text.isascii() and text.replace("_", "a").isalnum()
-
-
-def _absolute_config_files(data: dict[str, Any], base: Path) -> None:
-    """config_file paths of an included file are relative to it: make them absolute."""
-    comps = data.get("components")
-    if not isinstance(comps, dict):
-        return
-    for comp in comps.values():
-        if isinstance(comp, dict) and isinstance(comp.get("config_file"), str) \
-                and comp["config_file"] and not os.path.isabs(comp["config_file"]):
-            comp["config_file"] = str(base / comp["config_file"])
+    return re.fullmatch(IDENT, text) is not None
 
 
 def expand_document(doc: Document, args: Mapping[str, str] | None = None, *,
@@ -479,7 +468,7 @@ def expand_document(doc: Document, args: Mapping[str, str] | None = None, *,
         exp.report(doc, decl.path, f"required argument '{decl.name}' not given",
                    f"pass {decl.name}:=VALUE on the command line", key=True)
 
-    if "args" not in doc.data and "include" not in doc.data and not _any_sub(doc.data):
+    if "args" not in doc.data and "include" not in doc.data and not any_substitution(doc.data):
         return Expansion(doc, decls, {}, [], exp.diags)
     values: dict[str, Any] = {}
     try:
@@ -495,16 +484,6 @@ def expand_document(doc: Document, args: Mapping[str, str] | None = None, *,
     return Expansion(out, decls, values, exp.files, _unique(exp.diags))
 
 
-def _any_sub(value: Any) -> bool:
-    if isinstance(value, str):
-        return has_substitution(value)
-    if isinstance(value, dict):
-        return any(_any_sub(v) for v in value.values())
-    if isinstance(value, list):
-        return any(_any_sub(v) for v in value)
-    return False
-
-
 def _unique(diags: list[Diagnostic]) -> list[Diagnostic]:
     seen: set[tuple[Any, ...]] = set()
     out = []
@@ -514,19 +493,3 @@ def _unique(diags: list[Diagnostic]) -> list[Diagnostic]:
             seen.add(ident)
             out.append(d)
     return out
-
-
-def declared_args(doc: Document) -> dict[str, ArgDecl]:
-    """The argument declarations of a parsed file (malformed ones left out)."""
-    if not isinstance(doc.data, dict):
-        return {}
-    return parse_decls(doc.data.get("args"), lambda *a, **k: None)
-
-
-def arg_specs(expansion: Expansion) -> dict[str, ArgSpec]:
-    """The top file's declarations as model nodes, with the values they had."""
-    doc = expansion.doc
-    return {name: ArgSpec(type=d.type, default=d.default, description=d.description,
-                          choices=list(d.choices) if d.choices is not None else None,
-                          value=expansion.values.get(name), loc=doc.key_loc(d.path))
-            for name, d in expansion.decls.items()}

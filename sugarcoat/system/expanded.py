@@ -2,9 +2,9 @@
 
 Includes merged, substitutions done, argument defaults filled, every ROS name absolute
 (relative topic, service and action-server names resolved against ``launch.namespace``;
-node-private ``~/`` names stay as written) and every ``config_file`` an absolute path. The
-output is itself a system file without ``args`` or ``include``: it validates and runs the
-same as the file it came from.
+node-private ``~/`` names stay as written) and every ``config_file`` (of a component or
+of a ``reconfigure``) an absolute path. The output is itself a system file without
+``args`` or ``include``: it validates and runs the same as the file it came from.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from typing import Any
 import yaml
 
 from sugarcoat.errors import SystemFileError
+from sugarcoat.system.qualify import absolute_paths
 
 __all__ = ["FORMATS", "expanded_data", "dump"]
 
@@ -65,6 +66,7 @@ def expanded_data(data: dict[str, Any], base_dir: str | Path) -> dict[str, Any]:
         base_dir: the directory relative ``config_file`` paths of the top file are in.
     """
     out = _escape(copy.deepcopy(data))
+    absolute_paths(out, Path(base_dir).resolve())
     ns = str((out.get("launch") or {}).get("namespace") or "")
     for topic in (out.get("topics") or {}).values():
         _topic(topic, ns)
@@ -74,8 +76,6 @@ def expanded_data(data: dict[str, Any], base_dir: str | Path) -> dict[str, Any]:
         for key in ("inputs", "outputs"):
             for t in comp.get(key) or []:
                 _topic(t, ns)
-        if isinstance(comp.get("config_file"), str):
-            comp["config_file"] = str((Path(base_dir) / comp["config_file"]).resolve())
         for fb in (comp.get("fallbacks") or {}).values():
             if isinstance(fb, dict) and "do" in fb:
                 _actions(fb["do"], ns)

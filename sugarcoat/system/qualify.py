@@ -13,15 +13,18 @@ column written in the included file.
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from sugarcoat.system.conditions import ConditionSyntaxError, leaves, parse_condition
 from sugarcoat.system.diagnostics import PathT
 from sugarcoat.system.substitute import Segment
 
-__all__ = ["SECTIONS", "qualified", "ros_name", "qualify_section_item", "rename_path"]
+__all__ = ["SECTIONS", "qualified", "ros_name", "qualify_section_item", "rename_path",
+           "absolute_paths"]
 
 SECTIONS = ("topics", "components", "events")
 _LIVE = re.compile(r"\$\{\s*([A-Za-z][A-Za-z0-9_]*)")
@@ -186,3 +189,38 @@ def qualify_section_item(namespace: str, section: str, key: str, value: Any,
     if "do" in out:
         out["do"] = q.do(out["do"])
     return new_key, out
+
+
+def _absolute(value: Any, base: Path) -> Any:
+    if isinstance(value, str) and value and not os.path.isabs(value):
+        return str(base / value)
+    return value
+
+
+def _action_paths(value: Any, base: Path) -> None:
+    for act in value if isinstance(value, list) else [value]:
+        if isinstance(act, dict) and act.get("action") == "reconfigure" \
+                and "config_file" in act:
+            act["config_file"] = _absolute(act["config_file"], base)
+
+
+def absolute_paths(data: dict[str, Any], base: Path) -> None:
+    """An included file's paths are relative to it: make them absolute, in place.
+
+    ``config_file`` of its components and of its ``reconfigure`` actions (events and
+    fallbacks); the top file's stay relative to it (the later stages resolve them).
+    """
+    comps = data.get("components")
+    for comp in comps.values() if isinstance(comps, dict) else ():
+        if not isinstance(comp, dict):
+            continue
+        if "config_file" in comp:
+            comp["config_file"] = _absolute(comp["config_file"], base)
+        fbs = comp.get("fallbacks")
+        for fb in fbs.values() if isinstance(fbs, dict) else ():
+            if isinstance(fb, dict) and "do" in fb:
+                _action_paths(fb["do"], base)
+    events = data.get("events")
+    for event in events.values() if isinstance(events, dict) else ():
+        if isinstance(event, dict) and "do" in event:
+            _action_paths(event["do"], base)

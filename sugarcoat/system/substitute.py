@@ -25,6 +25,7 @@ __all__ = [
     "Segment",
     "SubstitutionError",
     "has_substitution",
+    "any_substitution",
     "scan",
     "substitute",
     "render",
@@ -70,6 +71,17 @@ class Segment(NamedTuple):
 def has_substitution(text: str) -> bool:
     """Whether ``text`` may hold a substitution (or a ``$$(`` escape)."""
     return "$(" in text
+
+
+def any_substitution(value: Any) -> bool:
+    """Whether any string inside ``value`` (maps, lists) may hold a substitution."""
+    if isinstance(value, str):
+        return "$(" in value
+    if isinstance(value, dict):
+        return any(any_substitution(v) for v in value.values())
+    if isinstance(value, list):
+        return any(any_substitution(v) for v in value)
+    return False
 
 
 def scan(text: str) -> list[str | Piece]:

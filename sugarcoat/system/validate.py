@@ -24,6 +24,7 @@ from typing import Any
 import jsonschema
 
 from sugarcoat.errors import SystemFileError
+from sugarcoat.system.args import arg_specs
 from sugarcoat.system.diagnostics import (
     ERROR,
     WARNING,
@@ -33,7 +34,7 @@ from sugarcoat.system.diagnostics import (
     format_path,
     has_errors,
 )
-from sugarcoat.system.expand import Expansion, arg_specs, expand_document
+from sugarcoat.system.expand import Expansion, expand_document
 from sugarcoat.system.load import Document, Loc, load_document, parse_text
 from sugarcoat.system.model import SUPPORTED_VERSIONS, SystemFile
 from sugarcoat.system.registry import Registry, default_registry

@@ -68,7 +68,9 @@ PARSED = _parsed_cases()
 
 
 def test_most_cases_reach_the_schema_stage() -> None:
-    assert len(PARSED) >= len(CASES) - 10
+    # the files of multi-file cases (folders) are in CASES too; this counts the single ones
+    single = [p for p in CASES if p.parent.name in ("cases", "systems")]
+    assert len([p for p, _ in PARSED if p in single]) >= len(single) - 10
 
 
 @pytest.mark.parametrize(("path", "doc"), PARSED, ids=[p.name for p, _ in PARSED])

@@ -28,3 +28,4 @@ events:
       - {action: log, msg: "low: ${level.data}"}
       - {action: publish_message, topic: alerts, msg: {data: reset}}
       - {action: restart, component: battery}
+      - {action: reconfigure, component: watcher, config_file: watcher.yaml}
