@@ -25,6 +25,7 @@ ROUNDTRIP = [
     (CASES / "valid-include-twice" / "main.yaml", {"rear_start": "60"}),
     (CASES / "valid-args-substitutions.yaml", {"speed": "1.5"}),
     (CASES / "valid-args.toml", {"start": "80"}),
+    (CASES / "valid-include-toml" / "main.toml", {"left_start": "42"}),
     (ROOT / "examples" / "systems" / "two_batteries.yaml", {"threshold": "30"}),
     (ROOT / "examples" / "systems" / "battery_patrol.yaml", {}),
     (ROOT / "examples" / "systems" / "odometry_geofence.toml", {}),
