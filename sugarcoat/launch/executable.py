@@ -127,8 +127,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         checks = 0
         drain_until: float | None = None
         while not stop.is_set() and rclpy.ok():
+            # while draining after `finalized`, wake at the drain's end (not 0.25 s later)
+            wait = 0.25 if drain_until is None else min(
+                0.25, max(0.01, drain_until - time.monotonic()))
             try:
-                executor.spin_once(timeout_sec=0.25)
+                executor.spin_once(timeout_sec=wait)
             except (ExternalShutdownException, KeyboardInterrupt):
                 break
             except Exception as exc:  # a callback raised: log it and keep serving

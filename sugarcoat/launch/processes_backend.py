@@ -175,7 +175,13 @@ class ProcessesBackend:
 
     def stop(self, graph: DependencyGraph, grace: float,
              escalated: threading.Event | None = None) -> list[str]:
-        """Orderly shutdown in reverse order; SIGTERM, then SIGKILL what is left."""
+        """Orderly shutdown in reverse order; SIGTERM, then SIGKILL what is left.
+
+        A component is taken down (deactivate → cleanup → shutdown) once every component
+        that depends on it is *finalized*; its process then exits by itself, and those
+        exits are awaited together at the end, so a dependency chain does not pay one
+        process teardown per level.
+        """
         if self._closed:
             return []
         self._stopping.set()
@@ -185,9 +191,8 @@ class ProcessesBackend:
         if escalated is None or not escalated.is_set():
 
             def down(name: str) -> bool:
-                if not take_down(self.driver, name, max(0.05, deadline - time.monotonic())):
-                    return False  # unresponsive: SIGTERM/SIGKILL follow at once
-                return self.supervisor.wait_exit(name, max(0.0, deadline - time.monotonic()))
+                # False: unresponsive, SIGTERM/SIGKILL follow at once
+                return take_down(self.driver, name, max(0.05, deadline - time.monotonic()))
 
             alive = self.supervisor.pids()
             unclean = shut_down(
@@ -197,6 +202,13 @@ class ProcessesBackend:
                 skip=lambda n: alive.get(n) is None,
                 escalated=escalated,
             )
+            for name in graph.names:  # finalized processes exit concurrently
+                if alive.get(name) is None or name in unclean:
+                    continue
+                if escalated is not None and escalated.is_set():
+                    break
+                if not self.supervisor.wait_exit(name, max(0.0, deadline - time.monotonic())):
+                    unclean.append(name)
         if escalated is not None and escalated.is_set():
             killed = self.supervisor.kill_all()
         else:

@@ -228,13 +228,9 @@ def shut_down(
         if skip is not None and skip(name):
             done.add(name)
     while len(done) < len(graph.names):
-        for name in graph.shutdown_order():
-            if name in done or name in running:
-                continue
-            if graph.ready_to_stop(name, done):
-                fut = submit(name)
-                fut.add_done_callback(lambda _f: wake.set())
-                running[name] = fut
+        wake.clear()  # before looking: a completion from now on wakes the wait below
+        # collect what finished first, so what it unblocks is submitted in this same pass
+        # (one poll period per level of a dependency chain would add up)
         for name, fut in list(running.items()):
             if fut.done():
                 del running[name]
@@ -245,11 +241,18 @@ def shut_down(
                     ok = False
                 if not ok:
                     failed.append(name)
+        for name in graph.shutdown_order():
+            if name in done or name in running:
+                continue
+            if graph.ready_to_stop(name, done):
+                fut = submit(name)
+                fut.add_done_callback(lambda _f: wake.set())
+                running[name] = fut
         if len(done) == len(graph.names):
             break
         if time.monotonic() >= deadline or (escalated is not None and escalated.is_set()):
             failed.extend(n for n in graph.names if n not in done)
             break
-        wake.wait(0.05)
-        wake.clear()
+        if not any(f.done() for f in running.values()):
+            wake.wait(min(0.05, max(0.0, deadline - time.monotonic())))
     return failed
