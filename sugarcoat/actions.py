@@ -107,7 +107,7 @@ def _publish_message(ctx: ActionContext, topic: Any, msg: Any, publish_rate: flo
         ctx.wait_matched(topic, wait_for_subscriber)  # the first message is not lost
         pub.publish(_to_msg(ctx, topic, msg, frame_id))  # stamped now, after the wait
         return True
-    end = None if publish_period is None else time.monotonic() + publish_period
+    end = None if publish_period is None else ctx.now() + publish_period
     pub.publish(_to_msg(ctx, topic, msg, frame_id))  # a conversion error is raised here
     holder: list[Any] = []
 
@@ -116,7 +116,7 @@ def _publish_message(ctx: ActionContext, topic: Any, msg: Any, publish_rate: flo
             ctx.cancel_timer(holder[0])
 
     def tick() -> None:
-        if end is not None and time.monotonic() >= end - 1e-4:
+        if end is not None and ctx.now() >= end - 1e-4:
             stop()
             return
         try:  # converted again so that each message gets its own stamp

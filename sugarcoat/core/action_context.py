@@ -123,6 +123,10 @@ class ActionContext:
         """The node's logger."""
         return self.node.get_logger()
 
+    def now(self) -> float:
+        """Monotonic seconds on the clock the actions run on (a virtual one in ``sugar test``)."""
+        return time.monotonic()
+
     def _timeout(self, timeout: float | None) -> float:
         return self.service_timeout if timeout is None else float(timeout)
 

@@ -223,11 +223,18 @@ class EventWatcher:
         context: the :class:`ActionContext` that system actions are bound to; a new one
             on ``node`` when None.
         max_workers: threads running actions (events run concurrently, each serially).
+        clock: None (``sugar run``): real time, a deadline thread and worker threads.
+            Otherwise a virtual-time driver (``sugar test``) with ``now()`` (monotonic
+            seconds), ``wall()`` (trace timestamps), ``scheduler(name)`` (an object with
+            ``schedule(when, fn)`` and ``stop()``) and ``workers(count, name, drain)`` (an
+            object with ``submit(slot)`` and ``shutdown(wait, timeout)``): the same
+            evaluation, queues and dispatch then run on its clock. Messages come through
+            :meth:`inject` with an explicit ``now``.
     """
 
     def __init__(self, node: Any, callback_group: Any = None,
                  trace: TraceRecorder | None = None, context: ActionContext | None = None,
-                 max_workers: int = 4) -> None:
+                 max_workers: int = 4, clock: Any = None) -> None:
         self.node = node
         self._group = callback_group
         self.trace = trace if trace is not None else TraceRecorder.forwarding_to_shared()
@@ -245,6 +252,7 @@ class EventWatcher:
         self._running = False
         self._subscribe = True
         self._owner = node.get_name() if hasattr(node, "get_name") else ""
+        self._clock = clock
 
     # -------------------------------------------------------------------- set-up
     def add(self, event: Event, actions: Any) -> None:
@@ -327,8 +335,14 @@ class EventWatcher:
             if self._running:
                 return
             self._running = True
-            self._pool = _Workers(self._max_workers, f"events-{self._owner}", self._drain)
-            self._scheduler = _Scheduler(f"event-deadlines-{self._owner}")
+            clock = self._clock
+            if clock is None:
+                self._pool = _Workers(self._max_workers, f"events-{self._owner}", self._drain)
+                self._scheduler = _Scheduler(f"event-deadlines-{self._owner}")
+            else:
+                self._pool = clock.workers(self._max_workers, f"events-{self._owner}",
+                                           self._drain)
+                self._scheduler = clock.scheduler(f"event-deadlines-{self._owner}")
             self._subscribe = subscribe
         if subscribe:
             self._subscribe_all()
@@ -412,7 +426,7 @@ class EventWatcher:
             if slot.scheduled != when:
                 return  # a deadline of an earlier true stretch
             slot.scheduled = None
-            firing = self._evaluate(slot, self._bb, time.monotonic())
+            firing = self._evaluate(slot, self._bb, self._now())
         if firing is not None and self._submit(slot, firing):
             time.sleep(0)
 
@@ -423,7 +437,7 @@ class EventWatcher:
         def poll() -> None:
             if not self._running or scheduler is None:
                 return
-            start = time.monotonic()
+            start = self._now()
             with slot.lock:
                 firing = self._evaluate(slot, {}, start)
             if firing is not None and self._submit(slot, firing):
@@ -431,7 +445,11 @@ class EventWatcher:
             scheduler.schedule(start + period, poll)
 
         if scheduler is not None:
-            scheduler.schedule(time.monotonic() + period, poll)
+            scheduler.schedule(self._now() + period, poll)
+
+    def _now(self) -> float:
+        """Monotonic seconds: real, or the virtual driver's (deadlines, polls, dispatch)."""
+        return time.monotonic() if self._clock is None else self._clock.now()
 
     # ----------------------------------------------------------------- dispatch
     def _submit(self, slot: _EventSlot, firing: Firing) -> bool:
@@ -473,27 +491,29 @@ class EventWatcher:
                 entry = self._bb.get(name)
                 if entry is not None:
                     msgs[name] = entry.msg
-            started = time.monotonic()
+            now = self._now
+            started = now()
             outcomes: list[ActionOutcome] = []
             for action in slot.actions:
-                t0 = time.monotonic()
+                t0 = now()
                 try:
                     result = action(msgs)
                 except Exception as err:  # an action never stops the watcher
                     message = f"{type(err).__name__}: {err}"
                     outcomes.append(ActionOutcome(action.name, False, message,
-                                                  time.monotonic() - t0))
+                                                  now() - t0))
                     self._log_error(f"event '{event.name}': action '{action.name}' failed: "
                                     f"{message}")
                     continue
                 ok = result is not False
                 outcomes.append(ActionOutcome(action.name, ok, _summary(result),
-                                              time.monotonic() - t0))
+                                              now() - t0))
             try:
                 values = firing.values
             except Exception:
                 values = {}
-            self.trace.record(TraceRecord(event.name, time.time(), values, tuple(outcomes),
+            wall = time.time() if self._clock is None else self._clock.wall()
+            self.trace.record(TraceRecord(event.name, wall, values, tuple(outcomes),
                                           self._owner, started - firing.time))
         finally:
             CURRENT_EVENT.reset(token)
