@@ -22,6 +22,7 @@ VERB_MODULES: tuple[str, ...] = (
     "sugarcoat.cli.components",
     "sugarcoat.cli.schema",
     "sugarcoat.cli.run",
+    "sugarcoat.cli.test",
 )
 
 

@@ -184,6 +184,8 @@ class BuiltSystem:
     launcher: Any
     topics: dict[str, Any]
     events: dict[str, Any]
+    components: list[Any] = attrs.field(factory=list)
+    """The launch ComponentSpecs (hosted events in ``.events``), as given to the Launcher."""
 
 
 def _qos_dict(t: TopicSpec) -> dict[str, Any] | None:
@@ -373,4 +375,5 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
         multiprocessing=plan.mode == "processes",
         depends_on={c.name: c.depends_on for c in plan.components if c.depends_on},
     )
-    return BuiltSystem(plan=plan, launcher=launcher, topics=topics, events=events)
+    return BuiltSystem(plan=plan, launcher=launcher, topics=topics, events=events,
+                       components=components)
