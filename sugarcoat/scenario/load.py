@@ -255,8 +255,6 @@ def load_scenario(path: str | os.PathLike[str], system: str | os.PathLike[str] |
                  "system: path/to/system.yaml (relative to the scenario)")
         raise _fail(str(path), ch.rep.diags)
     sc.system_path = sys_path
-    if ch.rep.diags:
-        raise _fail(str(path), ch.rep.diags)
     try:
         result = validate_file(sys_path)
     except UnreadableFileError as err:
