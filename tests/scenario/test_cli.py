@@ -6,9 +6,8 @@ import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from typer.testing import CliRunner
-
 from sugarcoat.cli.app import build_app
+from typer.testing import CliRunner
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "examples" / "scenarios"

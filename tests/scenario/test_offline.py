@@ -142,22 +142,22 @@ expect:
 
 def test_timed_publish_message_runs_on_the_virtual_clock(tmp_path: Path) -> None:
     system = tmp_path / "sys.yaml"
-    system.write_text(f"""version: 1
+    system.write_text("""version: 1
 name: timed
 topics:
-  level: {{name: /level, type: Float32}}
-  beat: {{name: /beat, type: String}}
+  level: {name: /level, type: Float32}
+  beat: {name: /beat, type: String}
 components:
-  battery: {{type: demo.battery, outputs: [level]}}
+  battery: {type: demo.battery, outputs: [level]}
 events:
   low:
     when: level.data < 10.0
     on_change: true
     do:
-      - {{action: publish_message, topic: beat, msg: {{data: "b"}}, rate: 2.0, duration: 2.0}}
+      - {action: publish_message, topic: beat, msg: {data: "b"}, rate: 2.0, duration: 2.0}
   beat_seen:
     when: beat
-    do: {{action: log, msg: "beat ${{beat.data}}"}}
+    do: {action: log, msg: "beat ${beat.data}"}
 """)
     f = tmp_path / "s.yaml"
     f.write_text("system: sys.yaml\nduration: 10\nsteps:\n"
