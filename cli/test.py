@@ -98,6 +98,11 @@ def test(
             continue
         try:
             result = run_loaded(loaded, live=live)
+        except ScenarioError as exc:  # cannot run this way (status steps --live)
+            print_error(exc.message, exc.hint)
+            invalid.append((name, exc.message))
+            code = EXIT_USAGE
+            continue
         except Exception as exc:  # noqa: BLE001 - a run that cannot start is a failure
             print_error(f"{name}: {type(exc).__name__}: {getattr(exc, 'message', exc)}")
             invalid.append((name, str(exc)))

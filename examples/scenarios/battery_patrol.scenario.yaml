@@ -18,3 +18,5 @@ expect:
   - {log: "battery at 19"}
   - {event: recovered, times: 1}
   - {action: driver.resume, times: 1}
+live:   # sugar test --live: the scenario plays the battery, so the real one stays silent
+  config: {battery: {loop_rate: 0.001}}

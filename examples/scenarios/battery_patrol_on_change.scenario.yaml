@@ -15,3 +15,5 @@ expect:
   - {event: low_battery, values: {battery.data: 16.0}}
   - {event: low_battery, values: {battery.data: 18.0}, times: 0}
   - {action: driver.halt, times: 2}
+live:   # sugar test --live: the scenario plays the battery, so the real one stays silent
+  config: {battery: {loop_rate: 0.001}}

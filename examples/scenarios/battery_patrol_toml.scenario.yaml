@@ -7,3 +7,5 @@ expect:
   - {event: low_battery, times: 1}
   - {action: driver.halt, times: 1}
   - {log: "battery at 12.5"}
+live:   # sugar test --live: the scenario plays the battery, so the real one stays silent
+  config: {battery: {loop_rate: 0.001}}

@@ -12,3 +12,5 @@ expect:
   - {action: driver.halt, times: 1}
   - {published: {topic: alerts, msg: {data: "left the geofence"}}}
   - {log: "geofence: x = 2.5"}
+live:   # sugar test --live: the scenario plays the odometry, so the real one stays silent
+  config: {odometry: {loop_rate: 0.001}}

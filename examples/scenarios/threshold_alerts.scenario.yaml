@@ -14,3 +14,5 @@ expect:
   - {log: "watcher says: alert: level 24.0"}
   - {log: "watcher says: alert: level 14.0"}
   - {log: "watcher says: alert: level 22.0", times: 0}
+live:   # sugar test --live: the scenario plays the battery, so the real one stays silent
+  config: {battery: {loop_rate: 0.001}}

@@ -7,9 +7,11 @@ steps:
   - {at: 0.0, publish: {topic: level, msg: {data: 14.0}, every: 0.1, until: 0.5}}
   - {at: 0.6, publish: {topic: level, msg: {data: 20.0}}}
   - {at: 1.0, publish: {topic: level, msg: {data: 12.0}, every: 0.1, until: 4.0}}
-  - {at: 1.95, expect: {event: still_low, times: 0}}
+  - {at: 1.7, expect: {event: still_low, times: 0}}
   - {at: 2.0, expect: {event: still_low, times: 1}}
 expect:
   - {event: still_low, times: 1, values: {level.data: 12.0}}
   - {action: battery.recharge, args: {level: 90.0}, times: 1}
   - {log: "recharged after 12.0"}
+live:   # sugar test --live: the scenario plays the battery, so the real one stays silent
+  config: {battery: {loop_rate: 0.001}}

@@ -96,9 +96,11 @@ def _shown(lines: list[str]) -> list[str]:
     return lines
 
 
-def check(exp: Expectation, obs: Observed, system: SystemFile, at: float) -> CheckResult:
-    """Check one expectation on what was observed up to ``at``."""
-    obs = obs.until(at)
+def check(exp: Expectation, obs: Observed, system: SystemFile, at: float,
+          slack: float = 0.0) -> CheckResult:
+    """Check one expectation on what was observed up to ``at`` (+ ``slack``: the live
+    runs' delivery tolerance)."""
+    obs = obs.until(at + slack)
     kind = exp.kind
     seen: list[str] = []
     if kind == "event":

@@ -20,6 +20,7 @@ import jsonschema
 from sugarcoat.scenario.model import (
     EXPECT_KINDS,
     Expectation,
+    LiveOptions,
     Publish,
     Scenario,
     ScenarioError,
@@ -94,6 +95,9 @@ class _Checker:
         sc = Scenario(system=data.get("system"), name=data.get("name"),
                       description=data.get("description"), duration=data.get("duration"),
                       file=self.doc.file)
+        live = data.get("live") or {}
+        sc.live = LiveOptions(config=dict(live.get("config") or {}),
+                              tolerance=float(live.get("tolerance", 0.25)))
         for i, raw in enumerate(data.get("steps") or []):
             sc.steps.append(self.step(raw, ("steps", i)))
         for i, raw in enumerate(data.get("expect") or []):
@@ -158,6 +162,33 @@ class _Checker:
                 self.expect_ref(system, e, topics, default_registry)
         for e in sc.expect:
             self.expect_ref(system, e, topics, default_registry)
+        for name, over in sc.live.config.items():
+            self.live_config(system, name, over, default_registry)
+
+    def live_config(self, system: SystemFile, name: str, over: dict[str, Any],
+                    registry: Any) -> None:
+        path = ("live", "config", name)
+        comp = system.components.get(name)
+        if comp is None:
+            self.error(path, f"unknown component {name!r}",
+                       did_you_mean(name, system.components), key=True)
+            return
+        from sugarcoat.config import structure
+        from sugarcoat.errors import ConfigError
+
+        try:
+            cls = registry().component(comp.type).config_class
+            structure(cls, {**comp.config, **over}, path=f"live.config.{name}")
+        except ConfigError as err:
+            for issue in getattr(err, "issues", None) or []:
+                key = str(issue.path).rsplit(".", 1)[-1]
+                self.error((*path, key) if key in over else path,
+                           f"invalid config for {name}: {issue.message}",
+                           getattr(issue, "hint", None))
+            if not getattr(err, "issues", None):
+                self.error(path, f"invalid config: {err.message}")
+        except Exception:  # noqa: BLE001, S110 - the system check reported the type
+            pass
 
     def publish(self, system: SystemFile, p: Publish, path: tuple[Any, ...],
                 topics: list[str]) -> None:

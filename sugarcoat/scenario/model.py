@@ -20,6 +20,7 @@ __all__ = [
     "EXPECT_KINDS",
     "LEVELS",
     "Expectation",
+    "LiveOptions",
     "Publish",
     "Scenario",
     "ScenarioError",
@@ -143,6 +144,20 @@ class Step:
 
 
 @attrs.define
+class LiveOptions:
+    """How ``sugar test --live`` runs the scenario (offline runs ignore it)."""
+
+    config: dict[str, dict[str, Any]] = _f(
+        {"type": "object", "additionalProperties": {"type": "object"}},
+        "component config overrides for the live run ({component: {field: value}}), e.g. "
+        "loop_rate: 0.001 to silence a component whose outputs the scenario plays",
+        default=attrs.Factory(dict))
+    tolerance: float = _f({"type": "number", "minimum": 0, "maximum": 10.0},
+                          "seconds of delivery latency allowed: a check at time t counts "
+                          "what happened by t + tolerance", default=0.25)
+
+
+@attrs.define
 class Scenario:
     """A whole scenario file."""
 
@@ -161,6 +176,8 @@ class Scenario:
     expect: list[Expectation] = _f({"type": "array",
                                     "items": {"$ref": "#/$defs/Expectation"}},
                                    "checks made at the end", default=attrs.Factory(list))
+    live: LiveOptions = _f({"$ref": "#/$defs/LiveOptions"}, "options of --live runs",
+                           default=attrs.Factory(LiveOptions))
     file: str = attrs.field(default="<string>", eq=False, metadata={"internal": True})
     system_path: str | None = attrs.field(default=None, eq=False,
                                           metadata={"internal": True})

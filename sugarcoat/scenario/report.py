@@ -15,8 +15,8 @@ __all__ = ["failure_text", "render_json", "render_junit", "render_text", "summar
 def summary_line(r: ScenarioResult) -> str:
     """``PASS name (file) 0.012 s`` / ``FAIL ...``."""
     status = "PASS" if r.ok else "FAIL"
-    return (f"{status} {r.name} ({r.file}) {r.seconds:.3f} s"
-            f" [{r.mode}, {r.virtual:g} s simulated]")
+    span = "simulated" if r.mode == "offline" else "in real time"
+    return f"{status} {r.name} ({r.file}) {r.seconds:.3f} s [{r.mode}, {r.virtual:g} s {span}]"
 
 
 def failure_text(r: ScenarioResult) -> str:

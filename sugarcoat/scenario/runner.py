@@ -57,16 +57,17 @@ class ScenarioResult:
 
 
 def check_all(loaded: LoadedScenario, final: Observed,
-              steps: list[tuple[Step, Observed]]) -> list[CheckResult]:
-    """Every step expectation (at its time) and final expectation (at the end)."""
+              steps: list[tuple[Step, Observed]], slack: float = 0.0) -> list[CheckResult]:
+    """Every step expectation (at its time) and final expectation (at the end); ``slack``
+    seconds later for live runs (delivery latency)."""
     sc = loaded.scenario
     out: list[CheckResult] = []
     for step, obs in steps:
         for exp in step.expect or []:
-            out.append(check(exp, obs, loaded.system, step.at))
+            out.append(check(exp, obs, loaded.system, step.at, slack))
     end = sc.end_time()
     for exp in sc.expect:
-        out.append(check(exp, final, loaded.system, end))
+        out.append(check(exp, final, loaded.system, end, slack))
     return out
 
 
@@ -82,7 +83,7 @@ def run_loaded(loaded: LoadedScenario, live: bool = False, **live_kwargs: Any
         from sugarcoat.scenario.offline import run_offline
 
         final, steps = run_offline(loaded)
-    checks = check_all(loaded, final, steps)
+    checks = check_all(loaded, final, steps, loaded.scenario.live.tolerance if live else 0.0)
     sc = loaded.scenario
     ok = all(c.ok for c in checks) and not final.errors
     return ScenarioResult(sc.title, sc.file, "live" if live else "offline", ok,

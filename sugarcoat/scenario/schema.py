@@ -40,7 +40,7 @@ def _object(cls: type) -> dict[str, Any]:
 
 def scenario_schema() -> dict[str, Any]:
     """The schema as a dict (Draft 2020-12)."""
-    defs = {c.__name__: _object(c) for c in (model.Expectation, model.Publish,
+    defs = {c.__name__: _object(c) for c in (model.Expectation, model.LiveOptions, model.Publish,
                                              model.StatusChange, model.Step)}
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",

@@ -78,3 +78,14 @@ def test_system_on_the_command_line_wins(tmp_path: Path) -> None:
     loaded = load_scenario(f, EXAMPLES / "systems" / "battery_patrol.yaml")
     assert loaded.system.name == "battery_patrol"
     assert loaded.scenario.end_time() == 1.0
+
+
+def test_importing_the_scenario_package_does_not_import_rclpy() -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys, sugarcoat.scenario, sugarcoat.scenario.load, "
+            "sugarcoat.scenario.report; print('rclpy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=60)
+    assert out.stdout.strip() == "False"

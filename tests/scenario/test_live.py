@@ -1,0 +1,65 @@
+"""``--live``: the same scenarios against the real system (real rclpy, DDS, components),
+with the same verdicts as offline."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from sugarcoat.cli.app import build_app
+from typer.testing import CliRunner
+
+from sugarcoat.scenario import load_scenario, run_loaded
+from sugarcoat.scenario.live import action_call_name
+from sugarcoat.scenario.report import render_text
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIOS = ROOT / "examples" / "scenarios"
+LIVE = [f for f in sorted(SCENARIOS.glob("*.scenario.yaml"))
+        if not any(s.status is not None for s in load_scenario(f).scenario.steps)]
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+def test_trace_action_names_map_to_the_offline_names() -> None:
+    assert action_call_name("driver.halt") == "driver.halt"
+    assert action_call_name("restart(driver)") == "driver.restart"
+    assert action_call_name("stop(driver)") == "driver.stop"
+    assert action_call_name("update_parameter(driver.speed)") == "driver.set_param"
+    assert action_call_name("update_parameters(driver)") == "driver.set_params"
+    assert action_call_name("trigger_service(/reset)") == "/reset"
+    assert action_call_name("log") is None
+    assert action_call_name("publish_message") is None
+
+
+@pytest.mark.parametrize("path", LIVE, ids=lambda p: p.name)
+def test_offline_and_live_agree_on_the_examples(path: Path) -> None:
+    loaded = load_scenario(path)
+    offline = run_loaded(loaded)
+    live = run_loaded(load_scenario(path), live=True)
+    assert live.mode == "live"
+    assert [(c.expectation.describe(), c.ok) for c in live.checks] == \
+        [(c.expectation.describe(), c.ok) for c in offline.checks], render_text([live])
+    assert offline.ok and live.ok, render_text([offline, live])
+
+
+def test_live_sees_a_failure_too_and_reports_it_the_same_way() -> None:
+    path = ROOT / "tests" / "scenario" / "data" / "failing.yaml"
+    offline = run_loaded(load_scenario(path))
+    live = run_loaded(load_scenario(path), live=True)
+    assert [c.ok for c in live.checks] == [c.ok for c in offline.checks]
+    text = render_text([live])
+    assert "FAIL failing (" in text and "[live, 3 s in real time]" in text
+    assert "low_battery fired at t=1.0" in text  # the real firing, ms after the publish
+
+
+def test_cli_live_and_status_steps_refused() -> None:
+    app = build_app()
+    res = CliRunner().invoke(app, ["test", "--live",
+                                   str(SCENARIOS / "battery_patrol_toml.scenario.yaml")])
+    assert res.exit_code == 0, res.output
+    assert "PASS battery_patrol_toml" in res.stdout and "[live, " in res.stdout
+    res = CliRunner().invoke(app, ["test", "--live",
+                                   str(SCENARIOS / "self_healing.scenario.yaml")])
+    assert res.exit_code == 2
+    assert "status steps run offline only" in res.stderr
