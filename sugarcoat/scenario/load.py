@@ -92,7 +92,8 @@ class _Checker:
     # ------------------------------------------------------------------- model
     def build(self) -> Scenario:
         data = self.doc.data
-        sc = Scenario(system=data.get("system"), name=data.get("name"),
+        sc = Scenario(system=data.get("system"), args=dict(data.get("args") or {}),
+                      name=data.get("name"),
                       description=data.get("description"), duration=data.get("duration"),
                       file=self.doc.file)
         live = data.get("live") or {}
@@ -246,6 +247,13 @@ class _Checker:
                        did_you_mean(method, known) or "actions: " + ", ".join(known))
 
 
+def _arg_text(value: Any) -> str:
+    """An argument as the command line gives it (``true``, ``30``, ``30.5``, text)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
+
+
 def _fail(file: str, diags: list[Diagnostic], what: str = "invalid scenario") -> ScenarioError:
     return ScenarioError(f"{what}: {file}", diagnostics=diags, path=file)
 
@@ -287,7 +295,7 @@ def load_scenario(path: str | os.PathLike[str], system: str | os.PathLike[str] |
         raise _fail(str(path), ch.rep.diags)
     sc.system_path = sys_path
     try:
-        result = validate_file(sys_path)
+        result = validate_file(sys_path, args={k: _arg_text(v) for k, v in sc.args.items()})
     except UnreadableFileError as err:
         ch.error(("system",), err.message, "the path is relative to the scenario file")
         raise _fail(str(path), ch.rep.diags) from None

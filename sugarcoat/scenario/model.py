@@ -163,6 +163,10 @@ class Scenario:
 
     system: str | None = _f(_NAME, "the system file, relative to the scenario (or given "
                                    "on the command line)", default=None)
+    args: dict[str, Any] = _f(
+        {"type": "object", "additionalProperties": {"type": ["string", "number", "boolean"]}},
+        "the system file's arguments (as NAME:=VALUE on the command line)",
+        default=attrs.Factory(dict))
     name: str | None = _f(_NAME, "the scenario's name (default: the file name)", default=None)
     description: str | None = _f({"type": "string"}, "what the scenario shows",
                                  default=None)
