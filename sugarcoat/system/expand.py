@@ -139,9 +139,8 @@ class _Expander:
         view = _View(out, dict(doc.locs), dict(doc.key_locs), {}, shifts)
         if not top:
             absolute_paths(out, base)
-        includes = out.pop("include", None)
-        if includes is not None:
-            self.includes(doc, view, includes, chain)
+        if "include" in out:
+            self.includes(doc, view, out.pop("include"), chain)
         return view
 
     def resolve_args(self, doc: Document, decls: dict[str, ArgDecl], given: dict[str, Any],
@@ -361,6 +360,10 @@ class _Expander:
         return ok
 
     def decls(self, doc: Document) -> dict[str, ArgDecl]:
+        if "args" in doc.data and doc.data["args"] is None:
+            self.report(doc, ("args",), "expected a map of argument name to declaration, "
+                        "got null", "remove 'args:' or declare an argument under it")
+            return {}
         return parse_decls(doc.data.get("args"), lambda path, msg, hint=None, key=False:
                            self.report(doc, path, msg, hint, key=key))
 

@@ -198,3 +198,31 @@ def test_yaml_includes_toml_from_a_subfolder_with_its_own_dirname() -> None:
     data = expanded_data(result.expansion.doc.data, case)
     assert data["topics"]["left_level"]["name"] == "/robot/left/level"
     assert result.expansion.files == [str(case / "parts" / "pack.toml")]
+
+
+def test_an_included_system_equals_the_same_system_written_flat(tmp_path: Path) -> None:
+    (tmp_path / "part.yaml").write_text(
+        "version: 1\nargs:\n  start: {type: float, default: 50.0}\n"
+        "topics:\n  l: {name: /level, type: Float32}\n  a: {name: /alerts, type: String}\n"
+        "components:\n  b: {type: demo.battery, outputs: [l], config: {initial_level: "
+        "$(var start)}}\n  w: {type: demo.watcher, inputs: [l], outputs: [a], "
+        "depends_on: [b]}\n"
+        "events:\n  e: {when: 'l.data < $(var start) and not a', do: [b.recharge, "
+        "{action: log, msg: 'at ${l.data}'}]}\n")
+    inc = "".join(f"  - {{file: part.yaml, namespace: n{i}, args: {{start: {i}.5}}}}\n"
+                  for i in range(3))
+    (tmp_path / "main.yaml").write_text(f"version: 1\nname: big\ninclude:\n{inc}")
+    flat = ["version: 1", "name: big", "topics:"]
+    flat += [f"  n{i}_l: {{name: /n{i}/level, type: Float32}}\n"
+             f"  n{i}_a: {{name: /n{i}/alerts, type: String}}" for i in range(3)]
+    flat += ["components:"]
+    flat += [f"  n{i}_b: {{type: demo.battery, outputs: [n{i}_l], config: {{initial_level: "
+             f"{i}.5}}}}\n  n{i}_w: {{type: demo.watcher, inputs: [n{i}_l], "
+             f"outputs: [n{i}_a], depends_on: [n{i}_b]}}" for i in range(3)]
+    flat += ["events:"]
+    flat += [f"  n{i}_e: {{when: 'n{i}_l.data < {i}.5 and not n{i}_a', do: [n{i}_b.recharge, "
+             f"{{action: log, msg: 'at ${{n{i}_l.data}}'}}]}}" for i in range(3)]
+    (tmp_path / "flat.yaml").write_text("\n".join(flat) + "\n")
+    included = _model(tmp_path / "main.yaml", {}).model
+    assert included == _model(tmp_path / "flat.yaml", {}).model
+    assert len(included.components) == 6
