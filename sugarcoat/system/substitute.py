@@ -75,12 +75,19 @@ def has_substitution(text: str) -> bool:
 
 def any_substitution(value: Any) -> bool:
     """Whether any string inside ``value`` (maps, lists) may hold a substitution."""
-    if isinstance(value, str):
-        return "$(" in value
-    if isinstance(value, dict):
-        return any(any_substitution(v) for v in value.values())
-    if isinstance(value, list):
-        return any(any_substitution(v) for v in value)
+    stack = [value]
+    pop, push = stack.pop, stack.extend
+    while stack:
+        item = pop()
+        if type(item) is str:
+            if "$(" in item:
+                return True
+        elif isinstance(item, dict):
+            push(item.values())
+        elif isinstance(item, list):
+            push(item)
+        elif isinstance(item, str) and "$(" in item:
+            return True
     return False
 
 
