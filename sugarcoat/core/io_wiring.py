@@ -6,6 +6,7 @@ subscriptions wired to :class:`~sugarcoat.io.callbacks.GenericCallback` objects
 :class:`~sugarcoat.io.publisher.Publisher` objects (``publishers[topic.name]``). Every
 subscription callback is guarded: an exception in decoding or in the component's handler is
 logged and reported through ``on_error`` — it never escapes into the executor.
+:meth:`IOWiring.replace` is all or nothing: a refused replacement leaves the old topic live.
 """
 
 from __future__ import annotations
@@ -142,15 +143,44 @@ class IOWiring:
         except Exception as exc:  # noqa: BLE001 - surface as a TopicError
             raise TopicError(f"cannot build topic {new_name!r}: {exc}") from exc
         live = (old_name in self._subs) if direction == "input" else (old_name in self._ros_pubs)
-        topics[idx] = new
+        if not live:  # nothing created yet: create() will build the new one
+            topics[idx] = new
+            (self.callbacks if direction == "input" else self.publishers).pop(old_name, None)
+            return new
         if direction == "input":
-            self.callbacks.pop(old_name, None)
-            if live:
-                self._node.destroy_subscription(self._subs.pop(old_name))
-                self._subscribe(new)
+            self._swap(topics, idx, old, new, self.callbacks, self._subs,
+                       self._node.destroy_subscription, self._subscribe)
         else:
-            self.publishers.pop(old_name, None)
-            if live:
-                self._node.destroy_publisher(self._ros_pubs.pop(old_name))
-                self._advertise(new)
+            self._swap(topics, idx, old, new, self.publishers, self._ros_pubs,
+                       self._node.destroy_publisher, self._advertise)
         return new
+
+    def _swap(self, topics: list[Any], idx: int, old: Any, new: Any, wrappers: dict[str, Any],
+              entities: dict[str, Any], destroy: Callable[[Any], Any],
+              create: Callable[[Any], None]) -> None:
+        """Replace a live entity, all or nothing: when the new one cannot be created (a type
+        the middleware refuses for that name...), the old topic, its callback or publisher
+        object and a live entity for it are back as before, and TopicError says why."""
+        wrapper = wrappers.pop(old.name, None)
+        destroy(entities.pop(old.name))
+        topics[idx] = new
+        try:
+            create(new)
+        except Exception as exc:  # noqa: BLE001 - rolled back, then reported
+            wrappers.pop(new.name, None)
+            entity = entities.pop(new.name, None)
+            if entity is not None:
+                destroy(entity)
+            topics[idx] = old
+            if wrapper is not None:
+                wrappers[old.name] = wrapper
+            try:
+                create(old)
+            except Exception as again:  # noqa: BLE001
+                raise TopicError(
+                    f"cannot replace {old.name!r} by {new.name!r} ({type(exc).__name__}: "
+                    f"{exc}), and {old.name!r} could not be recreated: {again}") from exc
+            raise TopicError(
+                f"cannot replace {old.name!r} by {new.name!r} ({new.msg_type.type_name()}): "
+                f"{type(exc).__name__}: {exc}",
+                hint=f"nothing changed: {old.name!r} ({old.msg_type.type_name()}) is kept") from exc

@@ -265,9 +265,18 @@ class LifecycleActions:
         msg_type: Any = None,
         keep_alive: bool = True,
     ) -> bool:
-        """Replace an input/output topic; live entities are recreated at once."""
+        """Replace an input/output topic; live entities are recreated at once.
+
+        All or nothing: when the replacement is refused (TopicError) the old topic stays
+        live and an active component is active again.
+        """
         restart = not keep_alive and self.lifecycle_state == "active"
         if restart and not self.stop():
             return False
-        self._wiring.replace(direction, old_name, new_name, msg_type)
+        try:
+            self._wiring.replace(direction, old_name, new_name, msg_type)
+        except Exception:
+            if restart:
+                self.start()
+            raise
         return self.start() if restart else True

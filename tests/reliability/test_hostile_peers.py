@@ -133,3 +133,48 @@ def test_refused_rates_leave_the_component_at_its_old_rate(env: Any) -> None:
         assert not r.successful, name
     assert "did you mean 'loop_rate'" in obs.set_parameter("stepper", "loop_rat", 5.0).reason
     _still_active_and_stepping(run, obs)
+
+
+# ------------------------------------------------------------------ ReplaceTopic
+
+
+def _replace(obs: Observer, old: str, new: str, msg_type: str = "", comp: str = "stepper",
+             direction: str = "output") -> Any:
+    from sugarcoat_interfaces.srv import ReplaceTopic
+
+    resp = obs.call(ReplaceTopic, f"/{comp}/replace_topic", ReplaceTopic.Request(
+        direction=direction, old_name=old, new_name=new, new_msg_type=msg_type,
+        keep_alive=True), timeout=10.0)
+    assert resp is not None, "replace_topic did not answer"
+    return resp
+
+
+def test_refused_replace_topic_changes_nothing(env: Any) -> None:
+    """A type change the middleware refuses (String, then Image on the live Float32 name)
+    leaves stepper publishing Float32 on its topic, HEALTHY; later replacements work."""
+    run, obs = env
+    t0 = time.monotonic()
+    for msg_type in ("String", "sensor_msgs/msg/Image", "Bogus"):
+        resp = _replace(obs, STEPS, STEPS, msg_type)
+        assert not resp.success, msg_type
+    assert "is kept" in _replace(obs, STEPS, STEPS, "String").error_msg
+    _still_active_and_stepping(run, obs)
+    assert all(s.status == 0 for s in obs.statuses("stepper", t0)), obs.statuses("stepper", t0)
+    assert _replace(obs, STEPS, "/hostile/steps_b").success
+    assert _replace(obs, "/hostile/steps_b", STEPS, "Float32").success
+    _still_active_and_stepping(run, obs)
+    assert all(s.status == 0 for s in obs.statuses("stepper", t0))
+    assert "KeyError" not in run.output()
+    # an input: sink's String subscription survives a refused change and still reads
+    mark = obs.rosout_mark()
+    resp = _replace(obs, "/hostile/big", "/hostile/big", "Float32", "sink", "input")
+    if not resp.success:  # refused: the String subscription is still there
+        assert "is kept" in resp.error_msg, resp.error_msg
+    else:  # accepted: put it back
+        assert _replace(obs, "/hostile/big", "/hostile/big", "String", "sink", "input").success
+    from std_msgs.msg import String
+
+    obs.publish("/hostile/big", "std_msgs/msg/String", String(data="x" * 10), subscribers=2)
+    obs.wait_for(lambda: any(m.data.startswith("/hostile/big|") for m in
+                             obs.topic_msgs["/hostile/seen"]), 10.0, "sink still reading")
+    obs.wait_for(lambda: obs.logged("big seen", mark), 10.0, "the event on it")
