@@ -17,7 +17,7 @@ from typing import Any
 from lifecycle_msgs.msg import State, Transition
 from rclpy.lifecycle import TransitionCallbackReturn
 
-from sugarcoat.config import BaseAttrs, deep_merge, load_config_file, structure
+from sugarcoat.config import BaseAttrs, deep_merge, structure
 from sugarcoat.errors import ComponentError, ConfigError
 from sugarcoat.limits import MAX_WAIT_S, check_seconds
 from sugarcoat.utils import component_action
@@ -192,14 +192,17 @@ class LifecycleActions:
         """Replace the config (dict: merged over the current one; str: a config file path).
 
         With ``keep_alive=False`` an active component is deactivated, reconfigured and
-        activated again; otherwise the values change in place.
+        activated again; otherwise the values change in place. A path must name a regular
+        file (see :func:`~sugarcoat.core.services.read_config_bounded`).
 
         Raises:
             ConfigError: the new config is invalid (nothing changes).
         """
+        from .services import read_config_bounded
+
         cls = type(self.config)
-        if isinstance(new_config, str | Path):
-            new_config = load_config_file(new_config, section=self.get_name())
+        if isinstance(new_config, str | Path):  # a regular file, read off this thread
+            new_config = read_config_bounded(str(new_config), section=self.get_name())
         if isinstance(new_config, Mapping):
             new = structure(cls, deep_merge(self.config.asdict(), new_config), path="config")
         elif isinstance(new_config, cls):

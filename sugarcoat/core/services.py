@@ -20,7 +20,11 @@
   the method raised                 False       ``""``             ``action raised``
   ================================  ==========  =================  =========================
 
-* ``<node>/configure_from_file`` (ConfigureFromFile): reload the config from a file.
+* ``<node>/configure_from_file`` (ConfigureFromFile): reload the config from a file. The
+  path must name a regular file of at most :data:`MAX_CONFIG_FILE_BYTES` (checked on the
+  open file, opened non-blocking: a FIFO, a device or a directory is refused without
+  reading); it is read and parsed off the executor thread, and a read that takes longer
+  than :data:`CONFIG_READ_TIMEOUT_S` is answered as failed. One read at a time.
 * ``<node>/replace_topic`` (ReplaceTopic): replace an input or output topic.
 """
 
@@ -28,13 +32,86 @@ from __future__ import annotations
 
 import inspect
 import json
+import os
+import stat
+import threading
 from typing import Any
 
 from sugarcoat_interfaces.srv import ConfigureFromFile, ExecuteMethod, ReplaceTopic
 
-from sugarcoat.errors import SugarcoatError
+from sugarcoat.config import load_config_file
+from sugarcoat.errors import ConfigError, SugarcoatError
 
-__all__ = ["ComponentServices", "execute_action", "ExecuteReply", "MAX_KWARGS_JSON"]
+__all__ = [
+    "ComponentServices", "execute_action", "ExecuteReply", "MAX_KWARGS_JSON",
+    "MAX_CONFIG_FILE_BYTES", "CONFIG_READ_TIMEOUT_S", "read_config_bounded",
+]
+
+#: the largest config file ConfigureFromFile reads (as for system files)
+MAX_CONFIG_FILE_BYTES = 16 * 1024 * 1024
+#: seconds a ConfigureFromFile read + parse may take before the peer is answered "failed"
+CONFIG_READ_TIMEOUT_S = 3.0
+
+
+def _check_regular_file(path: str) -> None:
+    """Refuse anything but a regular file of bounded size, without reading it.
+
+    Opened with ``O_NONBLOCK`` (a FIFO without a writer does not block the open) and
+    checked with ``fstat`` on the open file (a symlink swapped after the check is the
+    file that was checked).
+    """
+    if not path or "\x00" in path:
+        raise ConfigError("config file path is empty or has a NUL", path="path", got=path)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY | os.O_CLOEXEC)
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file: {exc.strerror}", path=path) from None
+    try:
+        st = os.fstat(fd)
+    finally:
+        os.close(fd)
+    if not stat.S_ISREG(st.st_mode):
+        kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO"
+                if stat.S_ISFIFO(st.st_mode) else "a device" if stat.S_ISCHR(st.st_mode)
+                or stat.S_ISBLK(st.st_mode) else "a socket" if stat.S_ISSOCK(st.st_mode)
+                else "not a regular file")
+        raise ConfigError(f"config file is {kind}, not a regular file", path=path,
+                          hint="give the path of a .yaml/.toml/.json file")
+    if st.st_size > MAX_CONFIG_FILE_BYTES:
+        raise ConfigError("config file too large", path=path,
+                          expected=f"at most {MAX_CONFIG_FILE_BYTES} bytes", got=st.st_size)
+
+
+def read_config_bounded(path: str, section: str | None,
+                        timeout: float = CONFIG_READ_TIMEOUT_S) -> dict[str, Any]:
+    """:func:`~sugarcoat.config.load_config_file` of a checked regular file, in a worker
+    thread, waited for at most ``timeout`` s.
+
+    Raises:
+        ConfigError: not a regular file, too large, unreadable, invalid, or too slow.
+    """
+    _check_regular_file(path)
+    box: dict[str, Any] = {}
+    done = threading.Event()
+
+    def work() -> None:
+        try:
+            box["data"] = load_config_file(path, section=section)
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller
+            box["error"] = exc
+        finally:
+            done.set()
+
+    threading.Thread(target=work, name="sugar-config-read", daemon=True).start()
+    if not done.wait(timeout):
+        raise ConfigError(f"reading the config file took more than {timeout:g} s", path=path)
+    if "error" in box:
+        exc = box["error"]
+        if isinstance(exc, SugarcoatError):
+            raise exc
+        raise ConfigError(f"cannot load config file: {type(exc).__name__}: {exc}",
+                          path=path) from exc
+    return box["data"]
 
 
 class ExecuteReply:
@@ -122,6 +199,7 @@ class ComponentServices:
         self._c = component
         self._group = callback_group
         self._services: list[Any] = []
+        self._reading = threading.Lock()
 
     def create(self) -> None:
         """Create the services (idempotent)."""
@@ -154,14 +232,20 @@ class ComponentServices:
         return resp
 
     def _on_configure_from_file(self, req: Any, resp: Any) -> Any:
+        if not self._reading.acquire(blocking=False):
+            resp.success, resp.error_msg = False, "busy: another configure_from_file is running"
+            return resp
         try:
-            resp.success = bool(self._c.reconfigure_from_file(req.path, keep_alive=req.keep_alive))
+            data = read_config_bounded(req.path, section=self._c.get_name())
+            resp.success = bool(self._c.reconfigure(data, keep_alive=req.keep_alive))
             if not resp.success:
                 resp.error_msg = "reconfiguration failed"
         except SugarcoatError as exc:
             resp.success, resp.error_msg = False, str(exc)
         except Exception as exc:  # noqa: BLE001
             resp.success, resp.error_msg = False, f"{type(exc).__name__}: {exc}"
+        finally:
+            self._reading.release()
         return resp
 
     def _on_replace_topic(self, req: Any, resp: Any) -> Any:

@@ -10,6 +10,7 @@ leave the component exactly as it was (still ACTIVE, still publishing at its rat
 from __future__ import annotations
 
 import math
+import os
 import time
 from typing import Any
 
@@ -178,3 +179,43 @@ def test_refused_replace_topic_changes_nothing(env: Any) -> None:
     obs.wait_for(lambda: any(m.data.startswith("/hostile/big|") for m in
                              obs.topic_msgs["/hostile/seen"]), 10.0, "sink still reading")
     obs.wait_for(lambda: obs.logged("big seen", mark), 10.0, "the event on it")
+
+
+# ------------------------------------------------------------------ ConfigureFromFile
+
+
+def test_configure_from_special_files_is_refused_fast(env: Any, tmp_path: Any) -> None:
+    """A FIFO (hung the component), /dev/zero (read until out of memory), a directory and
+    a 2 GB sparse file: each answered as failed within seconds, RSS unchanged, stepper
+    still stepping; then a real file works."""
+    from sugarcoat_interfaces.srv import ConfigureFromFile
+
+    from tests.reliability.procs import rss_kb
+
+    run, obs = env
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    sparse = tmp_path / "sparse.yaml"
+    with open(sparse, "wb") as fh:
+        fh.truncate(2 * 1024**3)
+    rss0 = rss_kb(run.proc.pid)
+    cases = {str(fifo): "FIFO", "/dev/zero": "device", "/dev/urandom": "device",
+             str(tmp_path): "directory", str(sparse): "too large", "": "empty"}
+    for path, why in cases.items():
+        t = time.monotonic()
+        resp = obs.call(ConfigureFromFile, "/stepper/configure_from_file",
+                        ConfigureFromFile.Request(path=path, keep_alive=True), timeout=10.0)
+        took = time.monotonic() - t
+        assert resp is not None, f"{path}: no answer in 10 s"
+        assert not resp.success and why in resp.error_msg, (path, resp.error_msg)
+        assert took < 5.0, (path, took)
+    resp = obs.execute_method("stepper", "reconfigure", {"new_config": "/dev/zero"})
+    assert resp is not None and not resp.success and "device" in resp.error_msg, resp
+    assert rss_kb(run.proc.pid) - rss0 < 50_000, (rss0, rss_kb(run.proc.pid))
+    _still_active_and_stepping(run, obs)
+    good = tmp_path / "good.yaml"
+    good.write_text("/**:\n  fallback_rate: 5.0\nstepper:\n  loop_rate: 10.0\n")
+    resp = obs.call(ConfigureFromFile, "/stepper/configure_from_file",
+                    ConfigureFromFile.Request(path=str(good), keep_alive=True), timeout=10.0)
+    assert resp is not None and resp.success, resp
+    _still_active_and_stepping(run, obs)
