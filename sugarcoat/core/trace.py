@@ -2,8 +2,15 @@
 
 Every firing becomes a :class:`TraceRecord`: the event name, when, the field values that
 made the condition true, and per action its outcome (ok / error + message, duration).
-:class:`TraceRecorder` keeps the last N in memory (a ``collections.deque``) and writes
-each to an optional :class:`TraceSink` (JSON lines). Thread-safe. Pure: no rclpy.
+:class:`TraceRecorder` keeps the last N in memory, at most :data:`MAX_RING_BYTES` of them,
+and writes each to an optional :class:`TraceSink` (JSON lines). Thread-safe. Pure: no rclpy.
+
+Values are bounded when the record is made (:func:`bound_value`): a string longer than
+:data:`MAX_VALUE_CHARS` keeps its start and a marker with its original size
+(``…[truncated: 20000000 chars]``), a sequence or array longer than :data:`MAX_VALUE_ITEMS`
+keeps its first items and a marker, bytes longer than that a marker; a ROS message or an
+array is copied into plain data, so a record never keeps a message (or its buffer) alive.
+A record's JSON line is therefore at most a few hundred KB whatever the topic carries.
 """
 
 from __future__ import annotations
@@ -21,7 +28,82 @@ import attrs
 
 __all__ = [
     "ActionOutcome", "TraceRecord", "TraceRecorder", "TraceSink", "TRACE_FILE_ENV", "to_jsonable",
+    "bound_value", "truncate_text", "MAX_VALUE_CHARS", "MAX_VALUE_ITEMS", "MAX_RING_BYTES",
 ]
+
+#: characters of a string value (or an action's message) kept in a trace record
+MAX_VALUE_CHARS = 1024
+#: items of a sequence/array value kept in a trace record
+MAX_VALUE_ITEMS = 64
+#: values kept per record (``topic.path`` keys)
+MAX_VALUES = 64
+#: bytes (of JSON) the in-memory ring holds at most, besides its record count
+MAX_RING_BYTES = 8 * 1024 * 1024
+_MAX_DEPTH = 8
+
+
+def truncate_text(text: str, limit: int = MAX_VALUE_CHARS) -> str:
+    """``text`` itself, or its first ``limit`` characters and ``…[truncated: N chars]``."""
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}…[truncated: {len(text)} chars]"
+
+
+def bound_value(value: Any, _depth: int = 0) -> Any:
+    """A bounded, plain copy of a traced value (see the module doc); small scalars as-is."""
+    if value is None or isinstance(value, bool | int | float):
+        return value
+    if isinstance(value, str):
+        return truncate_text(value)
+    if _depth >= _MAX_DEPTH:
+        return truncate_text(repr(value), 200)
+    if isinstance(value, bytes | bytearray | memoryview):
+        if len(value) > MAX_VALUE_ITEMS:
+            return f"…[truncated: {len(value)} bytes]"
+        return bytes(value)
+    if isinstance(value, Mapping):
+        items = list(value.items())
+        out = {str(k)[:MAX_VALUE_CHARS]: bound_value(v, _depth + 1)
+               for k, v in items[:MAX_VALUES]}
+        if len(items) > MAX_VALUES:
+            out["…"] = f"[truncated: {len(items)} keys]"
+        return out
+    size = getattr(value, "size", None)  # numpy arrays: never copy a large one
+    if isinstance(size, int) and hasattr(value, "tolist") and size > MAX_VALUE_ITEMS:
+        shape = "x".join(str(d) for d in getattr(value, "shape", (size,)))
+        return f"…[truncated: array {shape} of {size} items]"
+    if isinstance(value, list | tuple | set | frozenset) or (
+            hasattr(value, "tolist") and not hasattr(value, "get_fields_and_field_types")):
+        seq = value if isinstance(value, list | tuple) else (
+            sorted(value, key=repr) if isinstance(value, set | frozenset) else None)
+        if seq is None:
+            try:
+                count = len(value)
+            except TypeError:
+                count = 0
+            if count > MAX_VALUE_ITEMS:  # array.array and friends
+                return f"…[truncated: {count} items]"
+            plain = value.tolist()
+            if not isinstance(plain, list):
+                return bound_value(plain, _depth + 1)
+            seq = plain
+        out_list = [bound_value(v, _depth + 1) for v in seq[:MAX_VALUE_ITEMS]]
+        if len(seq) > MAX_VALUE_ITEMS:
+            out_list.append(f"…[truncated: {len(seq)} items]")
+        return out_list
+    fields = getattr(value, "get_fields_and_field_types", None)  # a ROS message
+    if callable(fields):
+        return {k: bound_value(getattr(value, k, None), _depth + 1)
+                for k in list(fields())[:MAX_VALUES]}
+    return truncate_text(repr(value), 200)
+
+
+def _bound_values(values: Mapping[str, Any] | None) -> dict[str, Any]:
+    return bound_value(dict(values or {})) if values else {}
+
+
+def _bound_message(message: str) -> str:
+    return truncate_text(str(message))
 
 
 def to_jsonable(value: Any, _depth: int = 0) -> Any:
@@ -60,7 +142,7 @@ class ActionOutcome:
 
     action: str
     ok: bool
-    message: str = ""
+    message: str = attrs.field(default="", converter=_bound_message)
     duration: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
@@ -76,7 +158,7 @@ class TraceRecord:
     Attributes:
         event: the event's name.
         time: wall-clock time of the firing (``time.time()``).
-        values: ``{"topic.path": value}`` that made the condition true.
+        values: ``{"topic.path": value}`` that made the condition true (bounded copies).
         actions: the outcome of each action, in order.
         owner: who ran it (the Monitor's or the component's node name).
         latency: seconds from the firing decision to the start of the first action.
@@ -84,7 +166,7 @@ class TraceRecord:
 
     event: str
     time: float
-    values: dict[str, Any] = attrs.field(factory=dict)
+    values: dict[str, Any] = attrs.field(factory=dict, converter=_bound_values)
     actions: tuple[ActionOutcome, ...] = ()
     owner: str = ""
     latency: float = 0.0
@@ -107,6 +189,11 @@ class TraceRecord:
         }
 
 
+def record_line(record: TraceRecord) -> str:
+    """The JSON line of a record (no newline)."""
+    return json.dumps(record.to_dict(), sort_keys=True)
+
+
 class TraceSink:
     """Appends each record as one JSON line to ``path`` (created with its folders).
 
@@ -124,9 +211,11 @@ class TraceSink:
         self._flush = flush
         self._lock = threading.Lock()
 
-    def write(self, record: TraceRecord) -> None:
-        """Append one record (silently ignored after :meth:`close`)."""
-        line = json.dumps(record.to_dict(), sort_keys=True)
+    def write(self, record: TraceRecord, line: str | None = None) -> None:
+        """Append one record (its JSON ``line`` when already made; ignored after
+        :meth:`close`)."""
+        if line is None:
+            line = record_line(record)
         with self._lock:
             if self._fh is None:
                 return
@@ -156,8 +245,12 @@ class TraceRecorder:
         sink: a :class:`TraceSink` each record is also written to.
     """
 
-    def __init__(self, maxlen: int = 1000, sink: TraceSink | None = None) -> None:
-        self._ring: collections.deque[TraceRecord] = collections.deque(maxlen=maxlen)
+    def __init__(self, maxlen: int = 1000, sink: TraceSink | None = None,
+                 max_bytes: int = MAX_RING_BYTES) -> None:
+        self._ring: collections.deque[tuple[TraceRecord, int]] = collections.deque()
+        self._maxlen = maxlen
+        self._max_bytes = max_bytes
+        self._bytes = 0
         self._lock = threading.Lock()
         self._cond = threading.Condition(self._lock)
         self._total = 0
@@ -166,13 +259,22 @@ class TraceRecorder:
 
     def record(self, record: TraceRecord) -> None:
         """Store ``record``, write it to the sink, call the listeners."""
+        try:
+            line: str | None = record_line(record)
+        except (TypeError, ValueError):
+            line = None
+        size = len(line) if line is not None else 1024
         with self._cond:
-            self._ring.append(record)
+            self._ring.append((record, size))
+            self._bytes += size
+            while self._ring and (len(self._ring) > self._maxlen
+                                  or (self._bytes > self._max_bytes and len(self._ring) > 1)):
+                self._bytes -= self._ring.popleft()[1]
             self._total += 1
             self._cond.notify_all()
-        if self.sink is not None:
+        if self.sink is not None and line is not None:
             try:
-                self.sink.write(record)
+                self.sink.write(record, line)
             except (OSError, TypeError, ValueError):
                 pass
         for fn in list(self._listeners):
@@ -188,8 +290,14 @@ class TraceRecorder:
     def records(self, event: str | None = None) -> list[TraceRecord]:
         """A copy of the kept records (of one event when given), oldest first."""
         with self._lock:
-            items = list(self._ring)
+            items = [r for r, _ in self._ring]
         return items if event is None else [r for r in items if r.event == event]
+
+    @property
+    def ring_bytes(self) -> int:
+        """JSON bytes of the kept records."""
+        with self._lock:
+            return self._bytes
 
     @property
     def total(self) -> int:
@@ -211,6 +319,7 @@ class TraceRecorder:
         """Drop the kept records (the total stays)."""
         with self._lock:
             self._ring.clear()
+            self._bytes = 0
 
     def __len__(self) -> int:
         with self._lock:

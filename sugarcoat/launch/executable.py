@@ -101,6 +101,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from sugarcoat.errors import SugarcoatError
     from sugarcoat.launch.description import ComponentSpec
+    from sugarcoat.launch.memory import HeapTrimmer
 
     try:
         spec = ComponentSpec.from_json(load_description_text(args.description))
@@ -126,6 +127,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         logger = node.get_logger()
         checks = 0
         drain_until: float | None = None
+        trimmer = HeapTrimmer()
         while not stop.is_set() and rclpy.ok():
             # while draining after `finalized`, wake at the drain's end (not 0.25 s later)
             wait = 0.25 if drain_until is None else min(
@@ -150,6 +152,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 elif time.monotonic() >= drain_until:
                     break
             checks += 1
+            trimmer.maybe()
             if parent is not None and checks % 8 == 0 and os.getppid() != parent:
                 break
         if _lifecycle_label(node) not in ("finalized",):

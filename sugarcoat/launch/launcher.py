@@ -25,6 +25,7 @@ from typing import Any
 
 from sugarcoat.errors import LaunchError
 from sugarcoat.launch.description import ComponentSpec, describe_component
+from sugarcoat.launch.memory import HeapTrimmer
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import ComponentInfo, LaunchResult
@@ -417,6 +418,7 @@ class Launcher:
                     return self.stop()
                 raise
             deadline = None if duration is None else time.monotonic() + duration
+            trimmer = HeapTrimmer()
             while True:
                 wait = tick_period
                 if deadline is not None:
@@ -428,6 +430,7 @@ class Launcher:
                         on_tick()
                     except Exception:
                         _log.exception("on_tick failed")
+                trimmer.maybe()  # large messages gone: give their memory back
                 if deadline is not None and time.monotonic() >= deadline:
                     break
             return self.stop()

@@ -84,3 +84,40 @@ def test_to_jsonable():
     json.dumps(out)
     assert out == {"np": [1.5, 2.0], "scalar": 0.5, "arr": [1.0], "bytes": "0102",
                    "msg": {"data": 2.0}, "nan": "nan", "t": [1, 2]}
+
+
+def test_values_are_bounded_copies_with_a_marker_and_the_original_size():
+    from sensor_msgs.msg import Image
+
+    from sugarcoat.core.trace import MAX_VALUE_CHARS, MAX_VALUE_ITEMS
+
+    big = "y" * 20_000_000
+    img = Image(height=10, width=10, encoding="rgb8", step=30)
+    img.data = bytes(300)
+    r = TraceRecord("e", 1.0, {"/s.data": big, "/l": list(range(1000)), "/a": np.zeros(5000),
+                               "/b": b"z" * 10_000, "/img": img, "/f": 2.5, "/n": float("nan"),
+                               "/small": [1, 2]},
+                    (ActionOutcome("log", False, "m" * 5_000_000),))
+    v = r.values
+    assert v["/s.data"].startswith("y" * MAX_VALUE_CHARS)
+    assert v["/s.data"].endswith("…[truncated: 20000000 chars]")
+    assert len(v["/l"]) == MAX_VALUE_ITEMS + 1 and v["/l"][-1] == "…[truncated: 1000 items]"
+    assert v["/a"] == "…[truncated: array 5000 of 5000 items]"
+    assert v["/b"] == "…[truncated: 10000 bytes]"
+    assert v["/img"]["height"] == 10 and "truncated" in str(v["/img"]["data"])
+    assert v["/f"] == 2.5 and v["/small"] == [1, 2]
+    assert r.actions[0].message.endswith("…[truncated: 5000000 chars]")
+    line = json.dumps(r.to_dict())
+    assert len(line) < 16 * 1024
+    assert "img" not in {type(x).__name__ for x in v.values()}  # no message kept alive
+
+
+def test_ring_is_bounded_by_bytes_too():
+    r = TraceRecorder(maxlen=1000, max_bytes=50_000)
+    for i in range(200):
+        r.record(TraceRecord("e", float(i), {"/s": "x" * 2000}))
+    assert r.total == 200 and r.ring_bytes <= 50_000
+    assert 10 <= len(r) < 60, len(r)
+    assert r.records()[-1].time == 199.0
+    r.clear()
+    assert r.ring_bytes == 0

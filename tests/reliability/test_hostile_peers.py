@@ -18,6 +18,7 @@ import pytest
 
 from tests.reliability.harness import SystemRun
 from tests.reliability.observer import Observer
+from tests.reliability.procs import wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.timeout(240)]
 
@@ -218,4 +219,38 @@ def test_configure_from_special_files_is_refused_fast(env: Any, tmp_path: Any) -
     resp = obs.call(ConfigureFromFile, "/stepper/configure_from_file",
                     ConfigureFromFile.Request(path=str(good), keep_alive=True), timeout=10.0)
     assert resp is not None and resp.success, resp
+    _still_active_and_stepping(run, obs)
+
+
+# ------------------------------------------------------------------ retention
+
+
+def test_huge_strings_on_a_watched_topic_are_not_retained(env: Any) -> None:
+    """40 × 20 MB strings on a topic an event watches and a component reads: the trace
+    keeps bounded copies (file lines ≤ 64 KB, a marker with the original size), and once
+    they stop the launcher's RSS comes back down to its start plus the latest message per
+    reader (was: +840 MB, a 540 MB trace file)."""
+    from std_msgs.msg import String
+
+    from tests.reliability.procs import rss_kb
+
+    run, obs = env
+    pid = run.proc.pid
+    rss0 = rss_kb(pid)
+    size = 20_000_000
+    pub = obs.publisher("/hostile/big", "std_msgs/msg/String", depth=2)
+    obs.wait_for(lambda: pub.get_subscription_count() >= 2, 15.0, "2 readers of /hostile/big")
+    before = len(run.trace_records("big_seen"))
+    for i in range(40):
+        pub.publish(String(data=f"x{i:02d}" + "y" * size))
+        # paced on the trace: each message is handled before the next one is sent
+        recs = run.wait_trace("big_seen", 30.0, count=before + i + 1)
+    value = recs[-1]["values"]["/hostile/big.data"]
+    assert len(value) < 2048 and f"[truncated: {size + 3} chars]" in value, value[-80:]
+    lines = run.trace.read_text(encoding="utf-8").splitlines()
+    assert max(len(line) for line in lines) < 64 * 1024
+    assert run.trace.stat().st_size < 4 * 1024 * 1024, run.trace.stat().st_size
+    budget_kb = 200_000  # DDS histories (depth 2) + the latest message of each reader
+    ok = wait_until(lambda: rss_kb(pid) - rss0 < budget_kb, 20.0, 0.5)
+    assert ok, f"RSS {rss_kb(pid)} KB, started at {rss0} KB"
     _still_active_and_stepping(run, obs)
