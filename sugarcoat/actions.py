@@ -31,7 +31,15 @@ from typing import Any
 
 from sugarcoat.core.action import FACTORY_ATTR, Action, ActionContext, system_action
 from sugarcoat.errors import ActionError
-from sugarcoat.limits import MAX_WAIT_S, LimitError, check_seconds
+from sugarcoat.limits import (
+    MAX_PERIOD_S,
+    MAX_PUBLISH_RATE_HZ,
+    MAX_TIMEOUT_S,
+    MAX_WAIT_S,
+    LimitError,
+    check_rate,
+    check_seconds,
+)
 from sugarcoat.logs import LOG_LEVELS, log_at
 
 __all__ = [
@@ -74,11 +82,19 @@ def _check_component(component: Any) -> str:
     return component
 
 
+def _limited(check: Callable[..., float], value: Any, label: str, **kw: Any) -> float:
+    """``check(value, ...)`` of :mod:`sugarcoat.limits`, its LimitError as an ActionError."""
+    try:
+        return check(value, what=label, path=label, **kw)
+    except LimitError as exc:
+        raise ActionError(exc.message, path=label, expected=exc.expected, got=exc.got,
+                          hint=exc.hint) from exc
+
+
 def _check_timeout(timeout: Any) -> float | None:
-    if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, int | float)
-                                or timeout <= 0):
-        raise ActionError("timeout must be > 0 s", path="timeout", got=timeout)
-    return None if timeout is None else float(timeout)
+    if timeout is None:
+        return None
+    return _limited(check_seconds, timeout, "timeout", maximum=MAX_TIMEOUT_S, positive=True)
 
 
 # --------------------------------------------------------------------------- publish
@@ -158,9 +174,12 @@ def publish_message(topic: Any, msg: Any, publish_rate: float | None = None,
     """
     if not hasattr(topic, "ros_msg_type"):
         raise ActionError("publish_message needs a Topic", path="topic", got=topic)
-    for label, v in (("publish_rate", publish_rate), ("publish_period", publish_period)):
-        if v is not None and (isinstance(v, bool) or not isinstance(v, int | float) or v <= 0):
-            raise ActionError(f"{label} must be > 0", path=label, got=v)
+    if publish_rate is not None:
+        publish_rate = _limited(check_rate, publish_rate, "publish_rate",
+                                maximum=MAX_PUBLISH_RATE_HZ)
+    if publish_period is not None:
+        publish_period = _limited(check_seconds, publish_period, "publish_period",
+                                  maximum=MAX_PERIOD_S, positive=True)
     if publish_period is not None and publish_rate is None:
         raise ActionError("publish_period needs publish_rate", path="publish_period")
     if frame_id is not None and not isinstance(frame_id, str):
@@ -296,11 +315,7 @@ def restart(component: Any, timeout: float | None = None,
     waiting ``wait_time`` seconds between stop and start when given."""
     name = _check_component(component)
     if wait_time is not None:
-        try:
-            wait_time = check_seconds(wait_time, what="restart wait_time", maximum=MAX_WAIT_S)
-        except LimitError as exc:
-            raise ActionError(exc.message, path="wait_time", expected=exc.expected,
-                              got=exc.got, hint=exc.hint) from exc
+        wait_time = _limited(check_seconds, wait_time, "wait_time", maximum=MAX_WAIT_S)
     return Action(_restart, (name,), {"timeout": _check_timeout(timeout),
                                       "wait_time": wait_time}, name=f"restart({name})")
 

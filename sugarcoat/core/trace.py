@@ -258,12 +258,18 @@ class TraceRecorder:
         self._listeners: list[Callable[[TraceRecord], Any]] = []
 
     def record(self, record: TraceRecord) -> None:
-        """Store ``record``, write it to the sink, call the listeners."""
+        """Write ``record`` to the sink, store it (waking :meth:`wait_for`), call the
+        listeners."""
         try:
             line: str | None = record_line(record)
         except (TypeError, ValueError):
             line = None
         size = len(line) if line is not None else 1024
+        if self.sink is not None and line is not None:  # written before waiters wake
+            try:
+                self.sink.write(record, line)
+            except (OSError, TypeError, ValueError):
+                pass
         with self._cond:
             self._ring.append((record, size))
             self._bytes += size
@@ -272,11 +278,6 @@ class TraceRecorder:
                 self._bytes -= self._ring.popleft()[1]
             self._total += 1
             self._cond.notify_all()
-        if self.sink is not None and line is not None:
-            try:
-                self.sink.write(record, line)
-            except (OSError, TypeError, ValueError):
-                pass
         for fn in list(self._listeners):
             try:
                 fn(record)

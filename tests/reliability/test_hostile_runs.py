@@ -84,3 +84,22 @@ def test_python_api_refuses_bad_restart_waits() -> None:
         with pytest.raises(ActionError, match="wait_time"):
             restart("stepper", wait_time=bad)
     assert restart("stepper", wait_time=3600).kwargs["wait_time"] == 3600.0
+
+
+def test_python_api_refuses_nan_and_unbounded_timeouts_and_rates() -> None:
+    """NaN passed ``timeout <= 0`` checks and behaved as 0; inf/1e9 rates busy-looped."""
+    from sugarcoat.actions import publish_message, start
+    from sugarcoat.errors import ActionError
+    from sugarcoat.io.topic import Topic
+
+    for bad in (math.nan, math.inf, -1.0, 0.0, 1e9):
+        with pytest.raises(ActionError, match="timeout"):
+            start("stepper", timeout=bad)
+    topic = Topic(name="/hostile/x", msg_type="Float32")
+    for rate in (math.nan, math.inf, 1e9, 0.0, 1e-300):
+        with pytest.raises(ActionError, match="publish_rate"):
+            publish_message(topic, 1.0, publish_rate=rate)
+    for period in (math.nan, math.inf, -2.0, 1e12):
+        with pytest.raises(ActionError, match="publish_period"):
+            publish_message(topic, 1.0, publish_rate=1.0, publish_period=period)
+    assert start("stepper", timeout=5).kwargs["timeout"] == 5.0
