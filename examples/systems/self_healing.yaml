@@ -2,6 +2,12 @@
 # A flaky component reports a component failure ~1 s after each activation; its
 # fallbacks first try its own `fix()`, then a restart, and log when they give up. Each
 # component runs in its own process.
+#
+# What happens, in ~3 s: at the first fault fix() does not help (twice), the restart
+# brings flaky back (HEALTHY); ~1 s later the fault is back and flaky is worn out
+# (`wear_out: 3`: from its 3rd activation on, a restart does not clear the fault):
+# fix() twice, restart twice, then the fallbacks give up and log "flaky gave up". The
+# failure stays reported; everything keeps running until Ctrl-C.
 version: 1
 name: self_healing
 
@@ -17,7 +23,7 @@ components:
   flaky:
     type: demo.flaky
     outputs: [flaky_out]
-    config: {loop_rate: 10.0, fail_after: 1.0}
+    config: {loop_rate: 10.0, fail_after: 1.0, fix_works: false, wear_out: 3}
     fallbacks:
       on_component_fail: {do: [fix, restart], max_retries: 2}
       on_giveup: {do: {action: log, level: error, msg: "flaky gave up"}}

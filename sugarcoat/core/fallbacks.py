@@ -416,6 +416,8 @@ class FallbackRunner:
             self._say("info", f"fallback on_giveup[{idx}] done")
             p.index += 1
             p.attempts = 0
+            if p.index >= len(actions):
+                self._exhausted = True  # all done: the timer stops at the next tick
             return TickResult("done", level, idx)
         if result:
             self._say("info", f"fallback {level}[{idx}] recovered the component")

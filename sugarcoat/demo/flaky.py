@@ -32,13 +32,21 @@ class FlakyConfig(BaseComponentConfig):
         "description": "s after activation the process exits with code 3 (0 = never)"})
     hang_after: float = field(default=0.0, validator=validators.ge(0.0), metadata={
         "description": "s after activation the step blocks forever (0 = never)"})
+    fix_works: bool = field(default=True, metadata={
+        "description": "fix() clears the fault (false: it tries, fails and returns False)"})
+    wear_out: int = field(default=0, validator=validators.ge(0), metadata={
+        "description": "from this activation on (1 = the first) the fault is there at once "
+                       "and survives a restart: restart() returns False (0 = never)"})
 
 
 class FlakyComponent(BaseComponent):
     """Counts steps (Float32 on ``outputs[0]`` if given) and fails as configured.
 
     The fault comes once per activation, ``fail_after`` s after it; ``fix()`` (a fallback)
-    clears it, counts ``fixes`` and returns True; a restart re-arms it.
+    clears it, counts ``fixes`` and returns True (with ``fix_works: false`` it fails and
+    returns False); a restart re-arms it. From activation ``wear_out`` on, the fault is
+    there as soon as it is active and a restart does not clear it (``restart()`` returns
+    False), so the fallbacks end up giving up. ``activations`` counts activations.
     """
 
     def __init__(
@@ -52,15 +60,22 @@ class FlakyComponent(BaseComponent):
         super().__init__(component_name, inputs=inputs, outputs=outputs, config=config, **kwargs)
         self.count = 0
         self.fixes = 0
+        self.activations = 0
         self.faulted = False
         self._fault_done = False
         self._t0 = time.monotonic()
         self._release = threading.Event()
 
+    @property
+    def worn_out(self) -> bool:
+        """True from activation ``config.wear_out`` on (never with 0)."""
+        return 0 < self.config.wear_out <= self.activations
+
     def custom_on_activate(self) -> None:
+        self.activations += 1
         self._t0 = time.monotonic()
-        self._fault_done = False
-        self.faulted = False
+        self._fault_done = self.worn_out
+        self.faulted = self.worn_out
 
     def _elapsed_past(self, seconds: float) -> bool:
         return seconds > 0 and time.monotonic() - self._t0 >= seconds
@@ -90,11 +105,24 @@ class FlakyComponent(BaseComponent):
 
     @component_fallback
     def fix(self) -> bool:
-        """Clear the fault; always succeeds."""
+        """Clear the fault (fails when ``config.fix_works`` is false)."""
+        if not self.config.fix_works:
+            self.get_logger().warning("flaky: fix() did not help")
+            return False
         self.faulted = False
         self.fixes += 1
         self.get_logger().info(f"flaky: fixed ({self.fixes})")
         return True
+
+    @component_action
+    def restart(self, wait_time: float | None = None) -> bool:
+        """Deactivate and activate again (see BaseComponent.restart); once worn out the
+        fault survives it and this returns False."""
+        ok = super().restart(wait_time)
+        if ok and self.worn_out:
+            self.get_logger().warning("flaky: restarted, but the fault is still there")
+            return False
+        return ok
 
     @component_action
     def fail_now(self) -> bool:

@@ -44,6 +44,8 @@ class Observer:
         rclpy.init(context=self.ctx)
         self.node = rclpy.create_node("example_observer", context=self.ctx)
         self.seen: dict[str, bool] = {what: False for *_, what in checks}
+        self.first_seen: dict[str, float] = {}  # what -> time.monotonic() it first held
+        self.counts: dict[str, int] = {}  # what -> how many messages matched
         self.lock = threading.Lock()
         for topic, type_name, pred, what in checks:
             cls = msg_class_from_name(type_name)
@@ -61,6 +63,8 @@ class Observer:
                 if ok:
                     with self.lock:
                         self.seen[what] = True
+                        self.first_seen.setdefault(what, time.monotonic())
+                        self.counts[what] = self.counts.get(what, 0) + 1
 
             self.node.create_subscription(cls, topic, cb, qos)
         self.executor = SingleThreadedExecutor(context=self.ctx)
@@ -102,16 +106,21 @@ class RunOutcome:
     returncode: int | None
     output: str
     children: set[int] = field(default_factory=set)
+    started: float = 0.0  # time.monotonic() when ``sugar run`` was started
+    first_seen: dict[str, float] = field(default_factory=dict)  # check -> first held
+    counts: dict[str, int] = field(default_factory=dict)  # check -> matching messages
 
     def why(self) -> str:
         """A failure message: what was not observed and the end of the output."""
         return f"not observed: {self.missing}\n{self.output[-3000:]}"
 
 
-def run_and_observe(args: Sequence[str], checks: list[Check], timeout: float = 30.0
-                    ) -> RunOutcome:
-    """``sugar run ARGS`` until every check held (or ``timeout`` s), then SIGINT it."""
+def run_and_observe(args: Sequence[str], checks: list[Check], timeout: float = 30.0,
+                    linger: float = 0.0) -> RunOutcome:
+    """``sugar run ARGS`` until every check held (or ``timeout`` s), then ``linger`` s
+    more (to see what must not happen again), then SIGINT it."""
     observer = Observer(checks)
+    started = time.monotonic()
     proc = subprocess.Popen([SUGAR, "run", *args], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     children: set[int] = set()
@@ -122,6 +131,8 @@ def run_and_observe(args: Sequence[str], checks: list[Check], timeout: float = 3
         while time.monotonic() < deadline and proc.poll() is None and not ok:
             children.update(children_of(proc.pid))
             ok = observer.wait_all(0.5, proc)
+        if ok and linger > 0:
+            time.sleep(linger)  # a bounded observation window: nothing to wait for
         children.update(children_of(proc.pid))
         proc.send_signal(signal.SIGINT)
         out, _ = proc.communicate(timeout=30)
@@ -131,4 +142,5 @@ def run_and_observe(args: Sequence[str], checks: list[Check], timeout: float = 3
             out += proc.communicate()[0] or ""
         observer.close()
     missing = [w for w, seen in observer.seen.items() if not seen]
-    return RunOutcome(ok, missing, proc.returncode, out, children)
+    return RunOutcome(ok, missing, proc.returncode, out, children, started,
+                      dict(observer.first_seen), dict(observer.counts))

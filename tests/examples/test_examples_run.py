@@ -62,8 +62,8 @@ CASES: dict[str, tuple[str | None, list[tuple[str, str, Callable[[Any], bool], s
     "self_healing.yaml": (None, [
         ("/rosout", "rcl_interfaces/msg/Log", lambda m: "flaky publishes" in m.msg,
          "flaky_alive fired"),
-        ("/rosout", "rcl_interfaces/msg/Log", lambda m: "flaky: fixed" in m.msg,
-         "the on_component_fail fallback fix() healed flaky"),
+        ("/rosout", "rcl_interfaces/msg/Log", lambda m: m.msg == "flaky gave up",
+         "the fallbacks gave up and logged it (steps: tests/examples/test_self_healing.py)"),
     ], ["flaky_alive"]),
 }
 

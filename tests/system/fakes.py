@@ -110,6 +110,8 @@ class FlakyConfig(BaseComponentConfig):
     raise_in_step: bool = False
     crash_after: float = 0.0
     hang_after: float = 0.0
+    fix_works: bool = True
+    wear_out: int = 0
 
 
 class Flaky(_Fake):
