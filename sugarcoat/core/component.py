@@ -45,7 +45,7 @@ from sugarcoat.utils import ACTION_ATTR, ActionSpec
 from .fallbacks import ComponentFallbacks, FallbackRunner
 from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
-from .node_init import DeferredNode, check_node_name, ros_ready
+from .node_init import DeferredNode, check_node_name, nodes_deferred, ros_ready
 from .parameters import ParameterBridge
 from .run_types import ComponentRunType, RunTypeRunner, TimedRunner, make_runner
 from .services import ComponentServices
@@ -170,7 +170,7 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
         self._event_watcher: Any = None
         self.fallbacks = fallbacks  # type: ignore[assignment]
         self._apply_log_level()
-        if ros_ready(ctx):  # ROS is there: the node now, as a plain LifecycleNode would
+        if ros_ready(ctx) and not nodes_deferred():  # the node now, as a LifecycleNode would
             try:
                 self.rclpy_init_node()
             except Exception:

@@ -20,8 +20,10 @@ an ``rclpy.lifecycle.LifecycleNode`` (``isinstance`` checks and executors are un
 
 from __future__ import annotations
 
+import contextlib
 import re
 import threading
+from collections.abc import Iterator
 from typing import Any
 
 from lifecycle_msgs.msg import State
@@ -29,7 +31,10 @@ from rclpy.lifecycle import LifecycleNode
 
 from sugarcoat.errors import ComponentError
 
-__all__ = ["DeferredNode", "NodeNotCreatedError", "ros_ready", "check_node_name"]
+__all__ = [
+    "DeferredNode", "NodeNotCreatedError", "ros_ready", "check_node_name", "deferring_nodes",
+    "nodes_deferred",
+]
 
 _NODE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _NAME_HINT = "a component name is a ROS node name: [A-Za-z][A-Za-z0-9_]*"
@@ -37,6 +42,32 @@ _INIT_HINT = (
     "bring it up with a Launcher (it initialises ROS), or call rclpy.init() (or pass "
     "context=) before using the component's node"
 )
+
+
+_defer_lock = threading.Lock()
+_defer_depth = 0
+
+
+@contextlib.contextmanager
+def deferring_nodes() -> Iterator[None]:
+    """Components built inside never create their node at construction, even with ROS up.
+
+    A component process imports the user's script to find a component class; the
+    components the script builds at module level must not become stray nodes there.
+    """
+    global _defer_depth
+    with _defer_lock:
+        _defer_depth += 1
+    try:
+        yield
+    finally:
+        with _defer_lock:
+            _defer_depth -= 1
+
+
+def nodes_deferred() -> bool:
+    """True inside :func:`deferring_nodes`."""
+    return _defer_depth > 0
 
 
 class NodeNotCreatedError(ComponentError, AttributeError):
@@ -149,7 +180,7 @@ class DeferredNode:
         d = self.__dict__
         if name.startswith("__") or d.get("_node_state") != "none":
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
-        if ros_ready(d["_node_kwargs"].get("context")):
+        if ros_ready(d["_node_kwargs"].get("context")) and not nodes_deferred():
             self.rclpy_init_node()
             return getattr(self, name)
         raise NodeNotCreatedError(

@@ -42,6 +42,9 @@ class ComponentSpec:
             ``{"event": Event.to_dict(), "actions": [{"method": name, "kwargs": {}}],
             "topic_aliases": {key: topic_name}}`` (aliases for ``${key.field}``);
             attached with ``add_event_actions`` when built (watched while ACTIVE).
+        import_from: where a described live component's class comes from
+            (``{"script": path | None, "sys_path": [...]}``, see
+            :mod:`sugarcoat.launch.class_import`); None for an installed class.
     """
 
     name: str
@@ -55,6 +58,7 @@ class ComponentSpec:
     kwargs: dict[str, Any] = field(default_factory=dict)
     fallbacks_obj: Any = field(default=None, repr=False, compare=False)
     events: list[dict[str, Any]] = field(default_factory=list)
+    import_from: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (without ``fallbacks_obj``; ``events`` only when any)."""
@@ -71,6 +75,8 @@ class ComponentSpec:
         }
         if self.events:
             data["events"] = self.events
+        if self.import_from:
+            data["import_from"] = self.import_from
         return data
 
     def to_json(self) -> str:
@@ -91,7 +97,7 @@ class ComponentSpec:
             raise LaunchError("a component description must be a JSON object", got=data)
         known = {
             "name", "component_type", "config", "inputs", "outputs", "fallbacks",
-            "namespace", "config_file", "kwargs", "events",
+            "namespace", "config_file", "kwargs", "events", "import_from",
         }
         extra = set(data) - known
         if extra:
@@ -119,6 +125,18 @@ class ComponentSpec:
         ns = self.namespace.strip("/")
         return f"/{ns}/{self.name}" if ns else f"/{self.name}"
 
+    def resolve(self) -> type:
+        """The component class (imported; a script of ``import_from`` is loaded as a
+        module, see :mod:`sugarcoat.launch.class_import`)."""
+        path = f"components.{self.name}.type"
+        if self.import_from:
+            from sugarcoat.launch.class_import import load_class
+
+            cls = load_class(self.component_type, self.import_from, path=path)
+            if cls is not None:
+                return cls
+        return resolve_class(self.component_type, path=path)
+
     def build(self, **extra: Any) -> Any:
         """Construct the component in this process (rclpy must already be initialised).
 
@@ -126,7 +144,7 @@ class ComponentSpec:
         class (e.g. a raw ``LifecycleNode`` subclass) gets ``component_name`` plus the
         plain values.
         """
-        cls = resolve_class(self.component_type, path=f"components.{self.name}.type")
+        cls = self.resolve()
         kwargs: dict[str, Any] = dict(self.kwargs)
         kwargs.update(extra)
         if self.namespace:
@@ -199,7 +217,9 @@ def resolve_class(spec: str, path: str | None = None) -> type:
                 obj = getattr(obj, part)
         except (ImportError, AttributeError) as exc:
             raise LaunchError(
-                f"cannot import component class {spec!r}: {exc}", path=path, got=spec
+                f"cannot import component class {spec!r}: {exc}", path=path,
+                expected="an importable 'package.module:Class'", got=spec,
+                hint="install the package or put its directory on PYTHONPATH",
             ) from exc
         if not isinstance(obj, type):
             raise LaunchError(f"{spec!r} is not a class", path=path, got=spec)
@@ -252,9 +272,13 @@ def describe_component(component: Any) -> ComponentSpec:
             fb_dict = fallbacks.to_dict()
         except Exception:  # a fallback bound to a non-describable callable
             fb_dict = None
+    from sugarcoat.launch.class_import import class_origin
+
+    component_type, import_from = class_origin(cls)
     return ComponentSpec(
         name=name,
-        component_type=f"{cls.__module__}:{cls.__qualname__}",
+        component_type=component_type,
+        import_from=import_from,
         config=config_dict,
         inputs=_topic_dicts(component, ("in_topics", "inputs", "_inputs")),
         outputs=_topic_dicts(component, ("out_topics", "outputs", "_outputs")),

@@ -86,6 +86,8 @@ class Launcher:
         self._events_actions: dict[Any, list[Any]] = {}
         self._giveup_hooks: list[Callable[[str], Any]] = []
         self._multiprocessing: bool | None = None
+        #: processes mode: ``{id(live component object): its fqn}`` (described, destroyed)
+        self._described: dict[int, str] = {}
         self._backend: Any = None
         self._graph: DependencyGraph | None = None
         self._monitor: Any = None
@@ -177,6 +179,10 @@ class Launcher:
             ActivationTimeoutError: a component is not ACTIVE in time (all is stopped).
             LaunchError: a component failed to configure/activate or exited.
         """
+        from sugarcoat.launch.class_import import ScriptImportStop, importing_script
+
+        if importing_script():  # a component process imports this script for its class
+            raise ScriptImportStop()
         if self._backend is not None:
             raise LaunchError("the launcher is already started")
         if not self._components:
@@ -190,6 +196,11 @@ class Launcher:
         backend = self._make_backend()
         self._backend = backend
         try:
+            if self._described:  # their bound-method actions run in their processes
+                from sugarcoat.launch.remote_actions import remote_events
+
+                self._events_actions = remote_events(
+                    self._events_actions, self._described, lambda: self._monitor)
             self._monitor = self._make_monitor(backend, names)
             if self._monitor is not None:
                 backend.add_node(self._monitor)
@@ -210,6 +221,8 @@ class Launcher:
             specs = []
             for comp in self._components:
                 spec = describe_component(comp)
+                if not isinstance(comp, ComponentSpec):
+                    self._described[id(comp)] = spec.fqn
                 if not spec.namespace and self.namespace:
                     spec.namespace = self.namespace
                 if self.config_file and not spec.config_file:

@@ -36,6 +36,8 @@ DYNAMIC_IMPORT_ALLOWED = {
     "sugarcoat/io/introspection.py", "sugarcoat/core/action_context.py",
     "sugarcoat/system/__init__.py", "sugarcoat/io/__init__.py", "sugarcoat/core/__init__.py",
     "sugarcoat/launch/__init__.py", "sugarcoat/io/supported_types.py", "cli/app.py",
+    # the launcher's own recipe script / sys.path for a component process (SECURITY.md)
+    "sugarcoat/launch/class_import.py",
 }
 
 _OS_EXEC = {"system", "popen", "execl", "execle", "execlp", "execlpe", "execv", "execve",

@@ -86,3 +86,10 @@ def test_launcher_brings_up_components_built_before_ros(order: str, ros_context)
     finally:
         result = la.stop()
     assert result.exit_code == 0
+
+
+def test_recipe_without_rclpy_init_processes_class_in_script() -> None:
+    """The same recipe, multiprocessing=True: each child imports the script's classes
+    (without running its __main__ block) and the bound-method actions run in the
+    component's process (ExecuteMethod)."""
+    check_recipe_events(run_recipe("processes", 8.0))
