@@ -192,9 +192,14 @@ def _timeline(loaded: LoadedScenario, end: float) -> list[tuple[float, int, Step
     return out
 
 
-def run_live(loaded: LoadedScenario, discovery_timeout: float = 5.0
+def run_live(loaded: LoadedScenario, discovery_timeout: float = 5.0, mode: str | None = None
              ) -> tuple[Observed, list[tuple[Step, Observed]]]:
     """Run ``loaded`` against the real system; same result shape as ``run_offline``.
+
+    Args:
+        loaded: the scenario.
+        discovery_timeout: seconds to wait for the step publishers to match.
+        mode: ``threads`` | ``processes``; default ``live.mode``, else the file's.
 
     Raises:
         ScenarioError: the scenario has ``status`` steps (not injectable live).
@@ -218,7 +223,8 @@ def run_live(loaded: LoadedScenario, discovery_timeout: float = 5.0
     driver: _Driver | None = None
     launcher = None
     try:
-        built = build_launcher(_live_model(loaded), trace_file=str(trace))
+        built = build_launcher(_live_model(loaded), mode=mode or sc.live.mode,
+                               trace_file=str(trace))
         launcher = built.launcher
         launcher.start()
         driver = _Driver(loaded, built.topics)

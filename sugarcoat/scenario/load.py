@@ -97,7 +97,7 @@ class _Checker:
                       description=data.get("description"), duration=data.get("duration"),
                       file=self.doc.file)
         live = data.get("live") or {}
-        sc.live = LiveOptions(config=dict(live.get("config") or {}),
+        sc.live = LiveOptions(config=dict(live.get("config") or {}), mode=live.get("mode"),
                               tolerance=float(live.get("tolerance", 0.25)))
         for i, raw in enumerate(data.get("steps") or []):
             sc.steps.append(self.step(raw, ("steps", i)))

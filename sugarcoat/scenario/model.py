@@ -152,6 +152,9 @@ class LiveOptions:
         "component config overrides for the live run ({component: {field: value}}), e.g. "
         "loop_rate: 0.001 to silence a component whose outputs the scenario plays",
         default=attrs.Factory(dict))
+    mode: str | None = _f({"enum": ["threads", "processes"]},
+                          "run mode of the live system (default: the file's launch.mode)",
+                          default=None)
     tolerance: float = _f({"type": "number", "minimum": 0, "maximum": 10.0},
                           "seconds of delivery latency allowed: a check at time t counts "
                           "what happened by t + tolerance", default=0.25)

@@ -63,3 +63,18 @@ def test_cli_live_and_status_steps_refused() -> None:
                                    str(SCENARIOS / "self_healing.scenario.yaml")])
     assert res.exit_code == 2
     assert "status steps run offline only" in res.stderr
+
+
+def test_processes_mode_reads_the_component_processes_traces() -> None:
+    """``recovered`` is hosted by the driver: in processes mode it fires in the driver's
+    own process, and its record reaches the scenario through the trace file."""
+    loaded = load_scenario(SCENARIOS / "battery_patrol.scenario.yaml")
+    from sugarcoat.scenario.live import run_live
+    from sugarcoat.scenario.runner import check_all
+
+    final, steps = run_live(loaded, mode="processes")
+    owners = {f.event: f.owner for f in final.firings}
+    assert owners["recovered"] == "driver", final.firings
+    assert "monitor" in owners["low_battery"]  # the launcher's Monitor
+    checks = check_all(loaded, final, steps, loaded.scenario.live.tolerance)
+    assert [c for c in checks if not c.ok] == []
