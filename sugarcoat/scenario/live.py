@@ -132,11 +132,14 @@ class _Driver:
                         t.ros_msg_type, t.name, t.qos_profile.to_ros())
         watched = {e.published["topic"] for e in _all_expectations(sc)
                    if e.published is not None}
+        self.subs: dict[str, Any] = {}
+        self.publishers_expected: dict[str, bool] = {}
         for ref in sorted(watched):
             t = self.topic(ref)
-            self.node.create_subscription(t.ros_msg_type, t.name,
-                                          lambda m, n=t.name: self._on_msg(n, m),
-                                          t.qos_profile.to_ros())
+            self.subs[t.name] = self.node.create_subscription(
+                t.ros_msg_type, t.name, lambda m, n=t.name: self._on_msg(n, m),
+                t.qos_profile.to_ros())
+            self.publishers_expected[t.name] = _published_by_system(loaded.system, t.name)
         self._thread = threading.Thread(target=self._spin, name="sugar-test-driver",
                                         daemon=True)
         self._thread.start()
@@ -159,12 +162,23 @@ class _Driver:
         with self._lock:
             self.messages.append(Message(name, time.monotonic() - self.t0, msg_to_dict(msg)))
 
-    def wait_matched(self, timeout: float) -> None:
-        """Wait (bounded) until each step publisher has a subscriber (discovery)."""
+    def wait_matched(self, expected: dict[str, int], timeout: float) -> list[str]:
+        """Wait (bounded) until each step publisher has matched the subscriptions the
+        system makes on its topic, and each watched topic a publisher (discovery);
+        return what is still missing."""
         deadline = time.monotonic() + timeout
-        for pub in self.pubs.values():
-            while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-                time.sleep(0.01)
+
+        def missing() -> list[str]:
+            out = [f"{name}: {pub.get_subscription_count()} of {expected.get(name, 1)} "
+                   "subscriptions matched" for name, pub in self.pubs.items()
+                   if pub.get_subscription_count() < expected.get(name, 1)]
+            out += [f"{name}: no publisher matched" for name, sub in self.subs.items()
+                    if self.publishers_expected.get(name) and sub.get_publisher_count() == 0]
+            return out
+
+        while missing() and time.monotonic() < deadline:
+            time.sleep(0.01)  # rclpy has no event for matching; bounded polling
+        return missing()
 
     def close(self) -> None:
         self.ctx.try_shutdown()
@@ -173,6 +187,36 @@ class _Driver:
             self.node.destroy_node()
         except Exception:  # noqa: S110 - gone with the context
             pass
+
+
+def _published_by_system(model: Any, name: str) -> bool:
+    """A component output or a publish_message action of the system is on ``name``."""
+    if any(t.name == name for c in model.components.values() for t in c.outputs):
+        return True
+    return any(a.action == "publish_message" and getattr(a.params.get("topic"), "name", None)
+               == name for ev in model.events.values() for a in ev.do)
+
+
+def _expected_subscriptions(model: Any, plan: Any, driver_subs: set[str]) -> dict[str, int]:
+    """Subscriptions the running system makes per topic name: component inputs, one per
+    EventWatcher (the Monitor's, each hosting component's) reading it, and our own."""
+    from sugarcoat.system.conditions import topics_of
+
+    names = {k: t.name for k, t in model.topics.items()}
+    out: dict[str, int] = {}
+    for cp in plan.components:
+        for t in model.components[cp.name].inputs:
+            out[t.name] = out.get(t.name, 0) + 1
+    watchers: dict[str, set[str]] = {}
+    for ep in plan.events:
+        for key in topics_of(model.events[ep.name].when):
+            watchers.setdefault(ep.owner, set()).add(names.get(key, key))
+    for topics in watchers.values():
+        for name in topics:
+            out[name] = out.get(name, 0) + 1
+    for name in driver_subs:
+        out[name] = out.get(name, 0) + 1
+    return out
 
 
 def _all_expectations(sc: Any) -> list[Any]:
@@ -223,12 +267,13 @@ def run_live(loaded: LoadedScenario, discovery_timeout: float = 5.0, mode: str |
     driver: _Driver | None = None
     launcher = None
     try:
-        built = build_launcher(_live_model(loaded), mode=mode or sc.live.mode,
-                               trace_file=str(trace))
+        model = _live_model(loaded)
+        built = build_launcher(model, mode=mode or sc.live.mode, trace_file=str(trace))
         launcher = built.launcher
         launcher.start()
         driver = _Driver(loaded, built.topics)
-        driver.wait_matched(discovery_timeout)
+        expected = _expected_subscriptions(model, built.plan, set(driver.subs))
+        unmatched = driver.wait_matched(expected, discovery_timeout)
         t0 = time.monotonic()
         wall0 = time.time()
         driver.t0 = t0
@@ -246,7 +291,9 @@ def run_live(loaded: LoadedScenario, discovery_timeout: float = 5.0, mode: str |
         firings, calls, logs = _read_trace(trace, wall0)
         with driver._lock:
             messages = list(driver.messages)
-        final = Observed(firings, calls, messages, logs)
+        errors = [f"discovery incomplete after {discovery_timeout:g} s: {m}"
+                  for m in unmatched]
+        final = Observed(firings, calls, messages, logs, errors)
         return final, [(s, final) for s, _ in step_obs]
     finally:
         if launcher is not None:

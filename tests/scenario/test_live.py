@@ -78,3 +78,15 @@ def test_processes_mode_reads_the_component_processes_traces() -> None:
     assert "monitor" in owners["low_battery"]  # the launcher's Monitor
     checks = check_all(loaded, final, steps, loaded.scenario.live.tolerance)
     assert [c for c in checks if not c.ok] == []
+
+
+def test_discovery_waits_for_every_subscription_the_system_makes() -> None:
+    from sugarcoat.scenario.live import _expected_subscriptions
+    from sugarcoat.system.build import make_plan
+
+    loaded = load_scenario(SCENARIOS / "battery_patrol.scenario.yaml")
+    model = loaded.system
+    counts = _expected_subscriptions(model, make_plan(model), {"/alerts"})
+    # /battery_level: the driver's input, the Monitor's watcher (low_battery), the
+    # driver's watcher (recovered); /alerts: the driver's watcher and our own subscription
+    assert counts == {"/battery_level": 3, "/alerts": 2}
