@@ -67,6 +67,17 @@ class Recording:
         self.published: list[Published] = []
         self.logs: list[LogLine] = []
         self.deliver: Callable[[str, Any], None] = lambda _topic, _msg: None
+        self.results: dict[str, Any] = {}
+        self._used: dict[str, int] = {}
+
+    def result(self, name: str) -> Any:
+        """What the recorded action ``name`` returns (the scenario's ``results``, else True)."""
+        value = self.results.get(name, True)
+        if not isinstance(value, list):
+            return value
+        i = self._used.get(name, 0)
+        self._used[name] = i + 1
+        return value[min(i, len(value) - 1)]
 
     def call(self, name: str, args: Any, owner: str) -> None:
         self.calls.append(Call(self.clock.now(), name, args, owner))
@@ -217,7 +228,7 @@ class RecordingContext(ActionContext):
                        kwargs: Mapping[str, Any] | None = None,
                        timeout: float | None = None) -> Any:
         self._rec.call(f"{component}.{name}", dict(kwargs or {}), self._owner)
-        return True
+        return self._rec.result(f"{component}.{name}")
 
     def set_parameters(self, component: str, params: Mapping[str, Any],
                        timeout: float | None = None) -> None:
@@ -246,7 +257,8 @@ def _success(msg: Any) -> Any:
 
 
 class ComponentDouble(NodeDouble):
-    """A component that is not started: its registered actions are recorded (and succeed).
+    """A component that is not started: its registered actions are recorded and return
+    the scenario's ``results`` (default True).
 
     Hosted events and fallbacks bind to it as they bind to the real component
     (``get_actions()`` and ``getattr(component, name)``).
@@ -274,10 +286,10 @@ class ComponentDouble(NodeDouble):
             raise AttributeError(item)
         rec, owner = self._rec, self._name
 
-        def recorded(_self: Any, *args: Any, **kwargs: Any) -> bool:
+        def recorded(_self: Any, *args: Any, **kwargs: Any) -> Any:
             rec.call(f"{owner}.{item}", dict(kwargs) if kwargs or not args else list(args),
                      owner)
-            return True
+            return rec.result(f"{owner}.{item}")
 
         recorded.__name__ = item
         return types.MethodType(recorded, self)

@@ -93,6 +93,7 @@ class _Checker:
     def build(self) -> Scenario:
         data = self.doc.data
         sc = Scenario(system=data.get("system"), args=dict(data.get("args") or {}),
+                      results=dict(data.get("results") or {}),
                       name=data.get("name"),
                       description=data.get("description"), duration=data.get("duration"),
                       file=self.doc.file)
@@ -165,6 +166,11 @@ class _Checker:
             self.expect_ref(system, e, topics, default_registry)
         for name, over in sc.live.config.items():
             self.live_config(system, name, over, default_registry)
+        for name, value in sc.results.items():
+            self.action_ref(system, name, ("results", name), default_registry)
+            if isinstance(value, list) and not value:
+                self.error(("results", name), "an empty list of results",
+                           "give a value, or a list of at least one")
 
     def live_config(self, system: SystemFile, name: str, over: dict[str, Any],
                     registry: Any) -> None:

@@ -170,6 +170,11 @@ class Scenario:
         {"type": "object", "additionalProperties": {"type": ["string", "number", "boolean"]}},
         "the system file's arguments (as NAME:=VALUE on the command line)",
         default=attrs.Factory(dict))
+    results: dict[str, Any] = _f(
+        {"type": "object", "propertyNames": {"pattern": r"^[A-Za-z_][A-Za-z0-9_]*\.[A-Za-z_]"
+                                                        r"[A-Za-z0-9_]*$"}},
+        "offline: what component actions return ({component.method: value, or a list "
+        "used call by call, its last value repeating}); default true", default=attrs.Factory(dict))
     name: str | None = _f(_NAME, "the scenario's name (default: the file name)", default=None)
     description: str | None = _f({"type": "string"}, "what the scenario shows",
                                  default=None)

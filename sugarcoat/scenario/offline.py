@@ -60,16 +60,18 @@ class _Fallbacks:
             2: self.status.set_fail_component, 3: self.status.set_fail_system,
             4: self.status.set_failure}
         setters[level]()
-        if level and not self._ticking:
+        if level and not self._ticking:  # the runner's timer is re-armed by the failure
             self._ticking = True
-            self.clock.at(self.clock.now() + self.period, self._tick)
+            self._start, self._n = self.clock.now(), 1
+            self.clock.at(self._start + self.period, self._tick)
 
     def _tick(self) -> None:
         res = self.runner.tick()
         if res.outcome in ("healthy", "no_fallback", "exhausted"):
-            self._ticking = False
+            self._ticking = False  # the timer is cancelled
             return
-        self.clock.at(self.clock.now() + self.period, self._tick)
+        self._n += 1
+        self.clock.at(self._start + self._n * self.period, self._tick)
 
 
 class OfflineRun:
@@ -85,6 +87,7 @@ class OfflineRun:
         self.clock = VirtualClock()
         self.rec = Recording(self.clock)
         self.rec.deliver = self._deliver
+        self.rec.results = dict(loaded.scenario.results)
         self.trace = TraceRecorder(maxlen=1_000_000)
         built = build_launcher(loaded.system)
         self.topics = built.topics

@@ -89,3 +89,13 @@ def test_importing_the_scenario_package_does_not_import_rclpy() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=60)
     assert out.stdout.strip() == "False"
+
+
+def test_results_name_existing_component_actions(tmp_path: Path) -> None:
+    f = tmp_path / "s.yaml"
+    f.write_text(f"system: {EXAMPLES}/systems/self_healing.yaml\n"
+                 "results: {flaky.fx: false, flaky.restart: []}\n")
+    text = "\n".join(_diags(f))
+    assert "component 'flaky' has no action 'fx' @ results.flaky.fx" in text
+    assert "hint: did you mean 'fix'?" in text
+    assert "an empty list of results @ results.flaky.restart" in text

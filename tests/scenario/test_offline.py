@@ -176,3 +176,20 @@ def test_runs_are_deterministic() -> None:
     a = run_loaded(load_scenario(SCENARIOS / "threshold_alerts_for.scenario.yaml"))
     b = run_loaded(load_scenario(SCENARIOS / "threshold_alerts_for.scenario.yaml"))
     assert [c.to_dict() for c in a.checks] == [c.to_dict() for c in b.checks]
+
+
+@pytest.mark.parametrize("change", [
+    {"max_retries": 1},
+    {"do": ["restart", "fix"]},
+])
+def test_the_self_healing_scenario_pins_the_fallbacks(tmp_path: Path, change: dict) -> None:
+    """The real FallbackRunner runs offline: retries and order are what the file says."""
+    data = yaml.safe_load((SYSTEMS / "self_healing.yaml").read_text())
+    data["components"]["flaky"]["fallbacks"]["on_component_fail"].update(change)
+    out = tmp_path / "self_healing.yaml"
+    out.write_text(yaml.safe_dump(data))
+    path = SCENARIOS / "self_healing.scenario.yaml"
+    assert run_scenario(path).ok
+    changed = run_scenario(path, system=str(out))
+    assert not changed.ok
+    assert any(c.expectation.kind == "action" for c in changed.failures)
