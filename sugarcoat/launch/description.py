@@ -266,12 +266,9 @@ def describe_component(component: Any) -> ComponentSpec:
     if config is not None:
         config_dict = config.asdict() if hasattr(config, "asdict") else dict(config)
     fallbacks = getattr(component, "fallbacks", None)
-    fb_dict = None
-    if fallbacks is not None and hasattr(fallbacks, "to_dict"):
-        try:
-            fb_dict = fallbacks.to_dict()
-        except Exception:  # a fallback bound to a non-describable callable
-            fb_dict = None
+    from sugarcoat.launch.fallback_description import describe_fallbacks
+
+    fb_dict = describe_fallbacks(fallbacks, name)  # each level alone; refuses, never drops
     from sugarcoat.launch.class_import import class_origin
 
     component_type, import_from = class_origin(cls)

@@ -134,8 +134,14 @@ class Launcher:
                 expected="threads" if not self._multiprocessing else "processes",
                 got="processes" if multiprocessing else "threads",
             )
-        self._multiprocessing = bool(multiprocessing)
         names = [_name_of(c) for c in components]
+        if multiprocessing:  # refuse now what a component process could not run
+            from sugarcoat.launch.fallback_description import describe_fallbacks
+
+            for comp, name in zip(components, names, strict=True):
+                if not isinstance(comp, ComponentSpec):
+                    describe_fallbacks(getattr(comp, "fallbacks", None), name)
+        self._multiprocessing = bool(multiprocessing)
         self._components.extend(components)
         for comp, name in zip(components, names, strict=True):
             own = getattr(comp, "depends_on", None)

@@ -1,0 +1,37 @@
+"""Components the upstream-parity tests run in processes mode (importable: tests.upstream)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from attrs import define, field
+
+from sugarcoat.config import BaseComponentConfig
+from sugarcoat.core import BaseComponent
+from sugarcoat.utils import component_action
+
+
+@define(kw_only=True)
+class MarkConfig(BaseComponentConfig):
+    mark: str = field(default="")
+
+
+class BrokenUntilFixed(BaseComponent):
+    """Its step raises until ``fix(note)`` ran; ``fix`` writes ``note pid`` to ``mark``."""
+
+    def __init__(self, component_name: str, config: MarkConfig | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(component_name, config=config, **kwargs)
+        self.fixed = False
+
+    @component_action
+    def fix(self, note: str, times: int = 1) -> bool:
+        self.fixed = True
+        Path(self.config.mark).write_text(f"{note} {times} {os.getpid()}")
+        return True
+
+    def _execution_step(self) -> None:
+        if not self.fixed:
+            raise RuntimeError("broken until fixed")
