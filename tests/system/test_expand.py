@@ -11,10 +11,17 @@ import json
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from sugarcoat.system.expand import MAX_INCLUDE_DEPTH, MAX_INCLUDES
 from sugarcoat.system.expanded import dump, expanded_data
-from sugarcoat.system.substitute import MAX_RESULT_CHARS, map_back, substitute
+from sugarcoat.system.substitute import (
+    MAX_RESULT_CHARS,
+    SubstitutionError,
+    map_back,
+    substitute,
+)
 from sugarcoat.system.validate import validate_file, validate_text
 from tests.system.fakes import fake_registry
 
@@ -226,3 +233,18 @@ def test_an_included_system_equals_the_same_system_written_flat(tmp_path: Path) 
     included = _model(tmp_path / "main.yaml", {}).model
     assert included == _model(tmp_path / "flat.yaml", {}).model
     assert len(included.components) == 6
+
+
+@given(st.text(alphabet="$() varenvdirnamex_'1{}.", max_size=60),
+       st.one_of(st.integers(), st.text(max_size=5), st.booleans()))
+def test_the_substitution_scanner_only_ever_refuses_cleanly(text: str, value: object) -> None:
+    try:
+        result, segs = substitute(text, lambda piece: value)
+    except SubstitutionError as exc:
+        assert 0 <= exc.offset <= len(text)
+        return
+    if isinstance(result, str) and segs:
+        for offset in range(len(result) + 1):
+            assert 0 <= map_back([segs], offset) <= len(text)
+    if "$(" not in text:
+        assert (result, segs) == (text, [])
