@@ -248,3 +248,10 @@ def test_the_substitution_scanner_only_ever_refuses_cleanly(text: str, value: ob
             assert 0 <= map_back([segs], offset) <= len(text)
     if "$(" not in text:
         assert (result, segs) == (text, [])
+
+
+def test_an_included_launch_section_is_ignored_with_a_warning() -> None:
+    case = CASES / "invalid-include-stages"
+    result = validate_file(case / "main.yaml", REGISTRY)
+    warned = [d for d in result.warnings if "launch settings" in d.message]
+    assert [(d.file, d.line, d.col) for d in warned] == [(str(case / "sensor.yaml"), 3, 1)]
