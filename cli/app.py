@@ -23,6 +23,8 @@ VERB_MODULES: tuple[str, ...] = (
     "sugarcoat.cli.schema",
     "sugarcoat.cli.run",
     "sugarcoat.cli.test",
+    "sugarcoat.cli.observe",
+    "sugarcoat.cli.operate",
 )
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import enum
 import json
+import os
 import sys
 import time
 from typing import Annotated, Any
@@ -223,7 +224,8 @@ def run(
                 fail(f"cannot write trace file {trace}: {exc.strerror or exc}",
                      code=EXIT_USAGE)
         built = build_launcher(model, mode=mode.value if mode else None, only=names,
-                               trace_file=trace)
+                               trace_file=trace, launcher_kwargs={
+                                   "system_file": os.path.abspath(file), "exclusive": True})
     except SugarcoatError as exc:
         fail(exc.message, exc.hint)
     launcher = built.launcher

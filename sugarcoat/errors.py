@@ -26,6 +26,8 @@ __all__ = [
     "LaunchError",
     "ActivationTimeoutError",
     "DependencyCycleError",
+    "ControlError",
+    "NoSuchSystemError",
 ]
 
 
@@ -159,3 +161,11 @@ class DependencyCycleError(LaunchError):
     def __init__(self, message: str, *, cycle: list[str], **kw: Any):
         super().__init__(message, **kw)
         self.cycle = cycle
+
+
+class ControlError(SugarcoatError):
+    """A control-plane request was refused, failed or could not be made."""
+
+
+class NoSuchSystemError(ControlError):
+    """No running system of that name answered on this ROS domain within the timeout."""

@@ -28,9 +28,14 @@ endforeach()
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ComponentStatus.msg"
+  "msg/ComponentRuntime.msg"
+  "msg/SystemState.msg"
+  "msg/EventFiring.msg"
   "srv/ExecuteMethod.srv"
   "srv/ConfigureFromFile.srv"
   "srv/ReplaceTopic.srv"
+  "srv/ControlCommand.srv"
+  "srv/GetFirings.srv"
 )
 
 ament_package()

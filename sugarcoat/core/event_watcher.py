@@ -451,6 +451,24 @@ class EventWatcher:
         """Monotonic seconds: real, or the virtual driver's (deadlines, polls, dispatch)."""
         return time.monotonic() if self._clock is None else self._clock.now()
 
+    def fire(self, event_name: str) -> bool:
+        """Run the actions of ``event_name`` now, by hand (the control plane's ``trigger``).
+
+        The firing carries the event's latest messages from the blackboard (live values of
+        topics never heard of are not available); it is traced like any firing.
+
+        Returns:
+            False when no running event of that name is watched here.
+        """
+        slot = next((s for s in self._slots if s.event.name == event_name), None)
+        if slot is None or not self._running:
+            return False
+        with self._eval_lock:
+            names = set(slot.event.topic_names()) | set(slot.extra_topics)
+            entries = {n: e for n, e in self._bb.items() if n in names}
+        self._submit(slot, Firing(slot.event, time.monotonic(), entries))
+        return True
+
     # ----------------------------------------------------------------- dispatch
     def _submit(self, slot: _EventSlot, firing: Firing) -> bool:
         """Queue ``firing``; True when the slot was handed to the pool (a worker starts it;

@@ -79,6 +79,20 @@ def _events_executor() -> Any:
     return EventsExecutor()
 
 
+def _forward_firings(node: Any) -> Any:
+    """Publish the firings of the events the component hosts to the launcher's control
+    plane (None when it hosts none)."""
+    if not getattr(node, "_event_actions", None):
+        return None
+    try:
+        from sugarcoat.control.forwarder import HostedFirings
+
+        return HostedFirings(node)
+    except Exception as exc:  # noqa: BLE001 - the component runs without it
+        print(f"sugarcoat-component: hosted firings not forwarded: {exc}", file=sys.stderr)
+        return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sugarcoat-component`` console script."""
     set_parent_death_signal()
@@ -121,6 +135,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"sugarcoat-component: cannot build {spec.name!r}: {exc}", file=sys.stderr)
             return EXIT_BUILD
         built.append(node)
+        firings = _forward_firings(node)
         events = not list(getattr(node, "guards", []))
         executor = _events_executor() if events else SingleThreadedExecutor()
         executor.add_node(node)
@@ -160,6 +175,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 node.trigger_shutdown()
             except Exception:  # noqa: S110 - best effort on the way out
                 pass
+        if firings is not None:
+            firings.close()
         executor.shutdown(timeout_sec=1.0)
         try:
             node.destroy_node()

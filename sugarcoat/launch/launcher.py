@@ -54,7 +54,14 @@ class Launcher:
         shutdown_grace: seconds for the orderly shutdown before SIGTERM/SIGKILL.
         executor: executor strategy of in-process nodes (``auto`` default, see
             :mod:`sugarcoat.launch.executors`).
-        name: the system's name (names the launcher's and the Monitor's nodes).
+        name: the system's name (names the launcher's and the Monitor's nodes, and the
+            control plane's namespace ``/_sugar/<name>/``).
+        host: the host part this launcher runs (default: this machine's host name).
+        system_file: the system file it runs (shown by ``sugar status``).
+        control: serve the control plane (docs/control-plane.md).
+        exclusive: refuse to start (ControlError, before anything is created) when another
+            launcher of the same system and host runs on this ROS domain; else such a
+            clash only leaves the control plane unserved, with a warning.
     """
 
     def __init__(
@@ -67,6 +74,10 @@ class Launcher:
         shutdown_grace: float = 5.0,
         executor: str = "auto",
         name: str = "sugarcoat",
+        host: str | None = None,
+        system_file: str = "",
+        control: bool = True,
+        exclusive: bool = False,
     ) -> None:
         if activation_timeout is None or activation_timeout <= 0:
             raise LaunchError("activation_timeout must be > 0", expected="> 0",
@@ -79,6 +90,14 @@ class Launcher:
         self.shutdown_grace = float(shutdown_grace)
         self.executor = executor
         self.name = name
+        from sugarcoat.control.names import default_host, ros_token
+
+        self.host = ros_token(host) if host else default_host()
+        self.system_file = system_file
+        self._control_enabled = control
+        self._exclusive = exclusive
+        self._control: Any = None
+        self._run_lock: Any = None
         self._suffix = f"{os.getpid()}_{next(_instances)}"
         self._components: list[Any] = []
         self._depends_on: dict[str, list[str]] = {}
@@ -195,11 +214,18 @@ class Launcher:
             raise LaunchError("nothing to launch: add_pkg() first")
         names = [_name_of(c) for c in self._components]
         graph = DependencyGraph(names, self._depends_on)
+        self._claim_system()  # before anything is created: a second launch is refused here
         self._graph = graph
         from sugarcoat.launch.internal_events import InternalEventQueue
 
         self._queue = InternalEventQueue()
-        backend = self._make_backend()
+        try:
+            backend = self._make_backend()
+        except BaseException:
+            if self._run_lock is not None:
+                self._run_lock.release()
+                self._run_lock = None
+            raise
         self._backend = backend
         try:
             if self._described:  # their bound-method actions run in their processes
@@ -210,15 +236,50 @@ class Launcher:
             self._monitor = self._make_monitor(backend, names)
             if self._monitor is not None:
                 backend.add_node(self._monitor)
+            self._start_control(backend)
             self._start_consumer()
             if self._multiprocessing:
                 self._prepare_giveup_actions()
             self.activation_times = backend.start(
                 graph, list(self._to_activate), self.activation_timeout,
                 abort=self._abort_check)
+            if self._control is not None:
+                self._control.set_phase("running")
         except BaseException:
             self._teardown()
             raise
+
+    def _claim_system(self) -> None:
+        """Take this system part's run lock (see :mod:`sugarcoat.control.lock`)."""
+        if not self._control_enabled or self._run_lock is not None:
+            return
+        from sugarcoat.control.lock import RunLock
+        from sugarcoat.control.names import ros_token
+        from sugarcoat.errors import ControlError
+
+        lock = RunLock(ros_token(self.name), self.host)
+        try:
+            lock.acquire()
+        except ControlError as exc:
+            if self._exclusive:
+                raise
+            _log.warning("%s: the control plane is not served", exc.message)
+            return
+        self._run_lock = lock
+
+    def _start_control(self, backend: Any) -> None:
+        """Serve the control plane (only when this launcher holds the system's lock)."""
+        if self._run_lock is None:
+            return
+        from sugarcoat.control.server import ControlServer
+        from sugarcoat.core.trace import TraceRecorder
+
+        hosted = {s.name: s.fqn for s in self._components if isinstance(s, ComponentSpec)} \
+            if self._multiprocessing else {}
+        server = ControlServer(self, backend.context, self.host, self.system_file, hosted)
+        backend.add_node(server.node)
+        server.start(TraceRecorder.shared())
+        self._control = server
 
     def _make_backend(self) -> Any:
         if self._multiprocessing:
@@ -393,6 +454,9 @@ class Launcher:
             return self._result
 
     def _teardown(self) -> list[str]:
+        control, self._control = self._control, None
+        if control is not None:
+            control.close()
         self._consumer_stop.set()
         if self._queue is not None:
             self._queue.close()
@@ -407,6 +471,9 @@ class Launcher:
             unclean = self._backend.stop(self._graph, self.shutdown_grace, self._escalated)
         if self._consumer is not None:
             self._consumer.join(timeout=2.0)
+        if self._run_lock is not None:
+            self._run_lock.release()
+            self._run_lock = None
         return unclean
 
     def bringup(self, duration: float | None = None,
@@ -508,6 +575,11 @@ class Launcher:
     def monitor(self) -> Any:
         """The Monitor node (None before start or when unavailable)."""
         return self._monitor
+
+    @property
+    def control(self) -> Any:
+        """The control-plane server (None before start, after stop, or when not served)."""
+        return self._control
 
     @property
     def backend(self) -> Any:

@@ -1,0 +1,72 @@
+"""In a component process: publish the firings of its hosted events to the launcher.
+
+The events a component hosts run inside its process (processes mode); their trace records
+reach the launcher's control plane over ``<component>/_sugar_firings`` (``EventFiring``,
+reliable, transient-local depth 50). The trace listener only queues the record; a daemon
+thread converts and publishes it, off the event's worker.
+"""
+
+from __future__ import annotations
+
+import collections
+import threading
+from typing import Any
+
+from sugarcoat.control.names import hosted_firings_topic
+from sugarcoat.control.records import fill_firing
+
+__all__ = ["HostedFirings"]
+
+_QUEUE_MAX = 1000
+
+
+class HostedFirings:
+    """Forwards the process's firings (``TraceRecorder.shared()``) from ``node``.
+
+    Args:
+        node: the component's node (owns the publisher).
+        recorder: the recorder to follow (default: the process-wide one).
+    """
+
+    def __init__(self, node: Any, recorder: Any = None) -> None:
+        from sugarcoat_interfaces.msg import EventFiring
+
+        from sugarcoat.control.server import firings_qos
+        from sugarcoat.core.trace import TraceRecorder
+
+        self._cls = EventFiring
+        self._pub = node.create_publisher(EventFiring, hosted_firings_topic(node.get_name()),
+                                          firings_qos())
+        self._queue: collections.deque[Any] = collections.deque()
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._recorder = recorder or TraceRecorder.shared()
+        self._recorder.add_listener(self._on_record)
+        self._thread = threading.Thread(target=self._run, name="sugar-firings", daemon=True)
+        self._thread.start()
+
+    def _on_record(self, record: Any) -> None:
+        if len(self._queue) < _QUEUE_MAX:
+            self._queue.append(record)
+        self._wake.set()
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            self._wake.wait(1.0)
+            self._wake.clear()
+            while self._queue:
+                record = self._queue.popleft()
+                try:
+                    self._pub.publish(fill_firing(self._cls(), record, "", ""))
+                except Exception:  # noqa: BLE001 - the node is going away
+                    return
+
+    def close(self) -> None:
+        """Stop forwarding (what is queued is published first)."""
+        try:
+            self._recorder._listeners.remove(self._on_record)
+        except ValueError:
+            pass
+        self._stop.set()
+        self._wake.set()
+        self._thread.join(timeout=1.0)
