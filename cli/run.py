@@ -92,49 +92,73 @@ def _print_plan(plan: Any, as_json: bool) -> None:
 
 
 class _Display:
-    """The live status table (rich) or, off a terminal, one line per change."""
+    """The live status table (rich) or, off a terminal, one line per change.
+
+    On a terminal every other output (ROS logs, the component processes) is captured and
+    printed above the table (:class:`~sugarcoat.cli.console.TerminalCapture`). Firings come
+    from the launcher's control plane, so events hosted in component processes show too.
+    """
 
     def __init__(self, launcher: Any, live: bool) -> None:
         self.launcher = launcher
         self.live_enabled = live
         self._live: Any = None
+        self._capture: Any = None
         self._last: dict[str, tuple[Any, ...]] = {}
         self._seen_firings = 0
 
     def __enter__(self) -> _Display:
         if self.live_enabled:
+            from rich.console import Console
             from rich.live import Live
+            from rich.text import Text
+            from sugarcoat.cli.console import TerminalCapture
 
-            self._live = Live(self._render(), refresh_per_second=4, transient=False)
+            self._capture = TerminalCapture().__enter__()
+            term = Console(file=self._capture.terminal, highlight=False)
+            self._live = Live(self._render(), console=term, refresh_per_second=4,
+                              transient=False, redirect_stdout=False, redirect_stderr=False)
             self._live.__enter__()
+            live = self._live
+            self._capture.set_sink(lambda line: live.console.print(Text.from_ansi(line)))
         return self
 
     def __exit__(self, *exc: object) -> None:
         if self._live is not None:
             self._live.update(self._render())
+            if self._capture is not None:
+                self._capture.__exit__(None, None, None)  # prints what is left, above
             self._live.__exit__(None, None, None)
 
-    def _firings(self) -> list[Any]:
+    def _firings(self, last: int) -> tuple[int, list[dict[str, Any]]]:
+        """(firings so far, the last ``last`` as dicts)."""
+        control = getattr(self.launcher, "control", None)
+        if control is not None:
+            return control.total, control.firings(last=last)
         from sugarcoat.core.trace import TraceRecorder
 
-        return TraceRecorder.shared().records()
+        shared = TraceRecorder.shared()
+        return shared.total, [r.to_dict() for r in shared.records()[-last:]]
 
     def _render(self) -> Any:
         from rich.console import Group
         from rich.table import Table
+        from rich.text import Text
 
         table = Table(title="components", title_justify="left")
         for col in ("component", "state", "health", "restarts", "pid", "phase"):
             table.add_column(col)
         for name, info in self.launcher.status().items():
-            table.add_row(name, info.lifecycle_state, info.health, str(info.restarts),
-                          str(info.pid or "-"), info.phase)
+            table.add_row(*(Text(str(x)) for x in (
+                name, info.lifecycle_state, info.health, info.restarts, info.pid or "-",
+                info.phase)))
         fired = Table(title="recent event firings", title_justify="left")
         for col in ("time", "event", "values", "actions"):
             fired.add_column(col)
-        for rec in self._firings()[-8:]:
-            fired.add_row(time.strftime("%H:%M:%S", time.localtime(rec.time)), rec.event,
-                          _short(rec.values), _outcomes(rec))
+        for rec in self._firings(8)[1]:
+            fired.add_row(*(Text(x) for x in (
+                time.strftime("%H:%M:%S", time.localtime(rec.get("time") or 0.0)),
+                str(rec.get("event")), _short(rec.get("values", {})), _outcomes(rec))))
         return Group(table, fired)
 
     def tick(self) -> None:
@@ -147,18 +171,15 @@ class _Display:
                 self._last[name] = row
                 print(f"[status] {name}: {info.lifecycle_state}, {info.health}, "
                       f"restarts {info.restarts}, {info.phase}", flush=True)
-        from sugarcoat.core.trace import TraceRecorder
-
-        shared = TraceRecorder.shared()
-        total = shared.total
+        total, shown = self._firings(_MAX_EVENT_LINES)
         new = total - self._seen_firings
         self._seen_firings = total
         if new <= 0:
             return
-        shown = shared.records()[-min(new, _MAX_EVENT_LINES):]
+        shown = shown[-min(new, _MAX_EVENT_LINES):]
         for rec in shown:
-            print(f"[event] {rec.event} fired: {_short(rec.values)} -> {_outcomes(rec)}",
-                  flush=True)
+            print(f"[event] {rec.get('event')} fired: {_short(rec.get('values', {}))} -> "
+                  f"{_outcomes(rec)}", flush=True)
         if new > len(shown):
             print(f"[event] ... and {new - len(shown)} more firings (see --trace)", flush=True)
 
@@ -168,15 +189,14 @@ _MAX_EVENT_LINES = 20
 
 
 def _short(values: Any) -> str:
-    text = json.dumps(values, default=str, sort_keys=True)
-    return text if len(text) <= 60 else text[:57] + "..."
+    from sugarcoat.control.records import short_text
+
+    return short_text(values, 60)
 
 
-def _outcomes(rec: Any) -> str:
-    parts = []
-    for o in rec.actions:
-        parts.append(f"{o.action}:{'ok' if o.ok else 'error'}")
-    return ", ".join(parts)
+def _outcomes(rec: dict[str, Any]) -> str:
+    return ", ".join(f"{o.get('action')}:{'ok' if o.get('ok') else 'error'}"
+                     for o in rec.get("actions", []))
 
 
 def run(

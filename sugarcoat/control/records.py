@@ -14,6 +14,7 @@ import math
 from typing import Any
 
 from sugarcoat.control.names import MAX_MESSAGE, MAX_RECORD
+from sugarcoat.core.formatting import short_value
 
 __all__ = [
     "record_json",
@@ -142,38 +143,6 @@ def state_to_dict(msg: Any) -> dict[str, Any]:
             for c in msg.components
         ],
     }
-
-
-def short_value(value: Any) -> Any:
-    """``value`` with floats at their shortest faithful form: a float that is exactly a
-    float32 prints as the float32 would (``0.44254803``, not ``0.4425480365753174``)."""
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return value
-        import struct
-
-        try:
-            as32 = struct.unpack("f", struct.pack("f", value))[0]
-        except OverflowError:
-            return value
-        if as32 == value:
-            return _f32_repr(value)
-        return value
-    if isinstance(value, dict):
-        return {k: short_value(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [short_value(v) for v in value]
-    return value
-
-
-def _f32_repr(value: float) -> float:
-    """The shortest decimal that reads back as the same float32 (numpy's choice)."""
-    try:
-        import numpy
-
-        return float(str(numpy.float32(value)))
-    except (ImportError, ValueError):  # pragma: no cover - numpy comes with rclpy
-        return float(f"{value:.9g}")
 
 
 def short_text(values: Any, limit: int = 60) -> str:

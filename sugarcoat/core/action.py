@@ -10,7 +10,10 @@ it (``action(msgs)``) resolves *live values* first:
   name (``/battery``), the name without its leading slash, its last segment, or a key of
   the action's ``topic_aliases`` (system-file topic keys);
 * ``${...}`` inside a longer string is interpolated as text (left as written when the
-  value is not available, e.g. when a fallback runs the action with no message).
+  value is not available, e.g. when a fallback runs the action with no message); a float32
+  prints short (``0.44254804``), and ``${topic.field:.2f}`` applies a format spec (the
+  mini-language of :data:`sugarcoat.core.formatting.FORMAT_SPEC`; a whole-string
+  ``"${x:.2f}"`` is text too).
 
 Live values are searched in dicts, lists and tuples. A system action needs an
 :class:`ActionContext` (``bind``), which the Monitor or the owning component's
@@ -28,6 +31,7 @@ from typing import Any
 
 from sugarcoat.core.action_context import CURRENT_EVENT, ActionContext, import_interface
 from sugarcoat.core.condition import MsgField, get_path_value, parse_path
+from sugarcoat.core.formatting import FORMAT_SPEC, format_value, split_format_spec
 from sugarcoat.errors import ActionError
 
 __all__ = [
@@ -118,7 +122,7 @@ def _compile(value: Any) -> tuple[Any, bool]:
         return value, True
     if isinstance(value, str):
         m = _EXACT.match(value)
-        if m:
+        if m and split_format_spec(m.group(1))[1] is None:
             return LiveValue(m.group(1)), True
         if _INLINE.search(value):
             return _Template(value), True
@@ -145,12 +149,19 @@ class _Template:
 
     def __init__(self, text: str) -> None:
         self.text = text
-        self.parts = {m.group(1): LiveValue(m.group(1)) for m in _INLINE.finditer(text)}
+        self.parts: dict[str, tuple[LiveValue, str | None]] = {}
+        for m in _INLINE.finditer(text):
+            ref, spec = split_format_spec(m.group(1))
+            if spec is not None and not FORMAT_SPEC.match(spec):
+                raise ActionError(f"bad format spec '{spec}' in live value '${{{m.group(1)}}}'",
+                                  got=spec, hint="e.g. ${topic.field:.2f}")
+            self.parts[m.group(1)] = (LiveValue(ref), spec)
 
     def render(self, msgs: Mapping[str, Any] | None, aliases: Mapping[str, str]) -> str:
         def sub(m: re.Match[str]) -> str:
-            value = self.parts[m.group(1)].resolve(msgs, aliases)
-            return m.group(0) if value is _MISSING else str(value)
+            live, spec = self.parts[m.group(1)]
+            value = live.resolve(msgs, aliases)
+            return m.group(0) if value is _MISSING else format_value(value, spec)
 
         return _INLINE.sub(sub, self.text)
 

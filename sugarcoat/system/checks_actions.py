@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 from typing import Any
 
+from sugarcoat.core.formatting import FORMAT_SPEC, split_format_spec
 from sugarcoat.errors import ComponentError, ConditionError, ConfigError, SugarcoatError
 from sugarcoat.system.conditions import (
     ConditionSyntaxError,
@@ -254,6 +255,12 @@ class ActionChecks:
         """Live values ``${topic.field}``: a watched topic and a real field."""
         for sub, ref in live_refs(params):
             where = path + sub
+            ref, spec = split_format_spec(ref)
+            if spec is not None and not FORMAT_SPEC.match(spec):
+                self.error(where, f"bad format spec '{spec}' in live value '${{{ref}:{spec}}}'",
+                           "a Python format spec, e.g. ${topic.field:.2f} (width and "
+                           "precision at most 3 digits)")
+                continue
             try:
                 node = parse_condition(ref)
             except ConditionSyntaxError:

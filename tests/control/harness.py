@@ -1,0 +1,89 @@
+"""A system run by ``sugar run`` in a subprocess, and the verbs run against it (CliRunner)."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from sugarcoat.cli.app import app
+from sugarcoat.testing import children_of
+from typer.testing import CliRunner
+
+__all__ = ["SUGAR", "SYSTEMS", "RunningSystem", "sugar", "wait_until"]
+
+SUGAR = str(Path(sys.executable).with_name("sugar"))
+SYSTEMS = Path(__file__).parent / "systems"
+_runner = CliRunner()
+
+
+def sugar(*args: str) -> Any:
+    """Run one verb in this process (CliRunner); the result has exit_code/stdout/stderr."""
+    return _runner.invoke(app, list(args))
+
+
+def wait_until(fn: Any, timeout: float, period: float = 0.2) -> Any:
+    """Call ``fn`` until it returns something truthy (returned) or ``timeout`` (None)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        got = fn()
+        if got:
+            return got
+        if time.monotonic() >= deadline:
+            return None
+        time.sleep(period)
+
+
+class RunningSystem:
+    """``sugar run FILE --mode MODE --no-live`` in a subprocess, up until every component
+    is ACTIVE (seen through ``sugar status``)."""
+
+    def __init__(self, file: Path, mode: str, log: Path, name: str = "control_demo") -> None:
+        self.file = file
+        self.mode = mode
+        self.name = name
+        self.log_path = log
+        self._log = open(log, "wb")  # noqa: SIM115 - closed in stop()
+        self.proc = subprocess.Popen(  # noqa: S603 - argv list
+            [SUGAR, "run", str(file), "--mode", mode, "--no-live"],
+            stdout=self._log, stderr=subprocess.STDOUT)
+        self.children: set[int] = set()
+
+    def wait_active(self, timeout: float = 40.0) -> dict[str, Any]:
+        """The state once every component is active (else AssertionError with the log)."""
+        def ready() -> Any:
+            assert self.proc.poll() is None, f"sugar run ended: {self.output()}"
+            self.children.update(children_of(self.proc.pid))
+            res = sugar("status", self.name, "--format", "json", "--timeout", "2")
+            if res.exit_code != 0:
+                return None
+            state = json.loads(res.stdout)
+            comps = [c for h in state["hosts"].values() for c in h["components"]]
+            return state if comps and all(c["lifecycle_state"] == "active"
+                                          for c in comps) else None
+
+        state = wait_until(ready, timeout)
+        assert state is not None, f"not active in {timeout} s: {self.output()}"
+        self.children.update(children_of(self.proc.pid))
+        return state
+
+    def output(self) -> str:
+        """What ``sugar run`` printed so far."""
+        self._log.flush()
+        return self.log_path.read_text(errors="replace")
+
+    def stop(self) -> int | None:
+        """SIGINT (then SIGKILL) if still running; the exit code."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(timeout=10)
+        self._log.close()
+        return self.proc.returncode
