@@ -104,6 +104,7 @@ class _Display:
         self.live_enabled = live
         self._live: Any = None
         self._capture: Any = None
+        self._control: Any = None
         self._last: dict[str, tuple[Any, ...]] = {}
         self._seen_firings = 0
 
@@ -132,7 +133,8 @@ class _Display:
 
     def _firings(self, last: int) -> tuple[int, list[dict[str, Any]]]:
         """(firings so far, the last ``last`` as dicts)."""
-        control = getattr(self.launcher, "control", None)
+        control = getattr(self.launcher, "control", None) or self._control
+        self._control = control  # kept: its history outlives the run, for the last table
         if control is not None:
             return control.total, control.firings(last=last)
         from sugarcoat.core.trace import TraceRecorder

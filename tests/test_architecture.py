@@ -31,6 +31,11 @@ PURE_MODULES = [
     "sugarcoat.system.validate",
     "sugarcoat.system.graph",
     "sugarcoat.launch.internal_events",
+    "sugarcoat.core.formatting",
+    "sugarcoat.control",
+    "sugarcoat.control.names",
+    "sugarcoat.control.records",
+    "sugarcoat.control.lock",
 ]
 
 
@@ -69,6 +74,7 @@ def _modules(sub: str) -> list[Path]:
         ("io", ("sugarcoat.system", "sugarcoat.cli", "sugarcoat.demo", "sugarcoat.launch")),
         ("config", ("sugarcoat.system", "sugarcoat.cli", "sugarcoat.demo", "sugarcoat.launch")),
         ("launch", ("sugarcoat.system", "sugarcoat.cli", "sugarcoat.demo")),
+        ("control", ("sugarcoat.launch", "sugarcoat.system", "sugarcoat.cli", "sugarcoat.demo")),
         ("system", ("sugarcoat.cli", "sugarcoat.demo")),
     ],
 )

@@ -12,13 +12,14 @@ users or machines are found by the control plane's state topic instead (see
 from __future__ import annotations
 
 import fcntl
+import logging
 import os
 import tempfile
 from pathlib import Path
 
 from sugarcoat.errors import ControlError
 
-__all__ = ["RunLock", "lock_dir"]
+__all__ = ["RunLock", "lock_dir", "claim"]
 
 
 def lock_dir() -> Path:
@@ -86,3 +87,25 @@ class RunLock:
     def held(self) -> bool:
         """True while this object holds the lock."""
         return self._fd is not None
+
+
+def claim(system: str, host: str, exclusive: bool) -> RunLock | None:
+    """The held lock of ``system``/``host``; when another launcher holds it, raise
+    (``exclusive``) or warn and return None (the control plane is then not served).
+
+    Raises:
+        ControlError: held elsewhere and ``exclusive``.
+    """
+    from sugarcoat.control.names import ros_token
+
+    lock = RunLock(ros_token(system), host)
+    try:
+        lock.acquire()
+    except ControlError as exc:
+        if exclusive:
+            raise
+        logging.getLogger("sugarcoat.control").warning(
+            "%s: the control plane is not served", exc.message)
+        return None
+    return lock
+

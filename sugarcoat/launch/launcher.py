@@ -251,35 +251,19 @@ class Launcher:
 
     def _claim_system(self) -> None:
         """Take this system part's run lock (see :mod:`sugarcoat.control.lock`)."""
-        if not self._control_enabled or self._run_lock is not None:
-            return
-        from sugarcoat.control.lock import RunLock
-        from sugarcoat.control.names import ros_token
-        from sugarcoat.errors import ControlError
+        if self._control_enabled and self._run_lock is None:
+            from sugarcoat.control.lock import claim
 
-        lock = RunLock(ros_token(self.name), self.host)
-        try:
-            lock.acquire()
-        except ControlError as exc:
-            if self._exclusive:
-                raise
-            _log.warning("%s: the control plane is not served", exc.message)
-            return
-        self._run_lock = lock
+            self._run_lock = claim(self.name, self.host, self._exclusive)
 
     def _start_control(self, backend: Any) -> None:
         """Serve the control plane (only when this launcher holds the system's lock)."""
-        if self._run_lock is None:
-            return
-        from sugarcoat.control.server import ControlServer
-        from sugarcoat.core.trace import TraceRecorder
+        if self._run_lock is not None:
+            from sugarcoat.control.server import ControlServer
 
-        hosted = {s.name: s.fqn for s in self._components if isinstance(s, ComponentSpec)} \
-            if self._multiprocessing else {}
-        server = ControlServer(self, backend.context, self.host, self.system_file, hosted)
-        backend.add_node(server.node)
-        server.start(TraceRecorder.shared())
-        self._control = server
+            hosted = {s.name: s.fqn for s in self._components
+                      if isinstance(s, ComponentSpec)} if self._multiprocessing else {}
+            self._control = ControlServer.serve(self, backend, hosted)
 
     def _make_backend(self) -> Any:
         if self._multiprocessing:

@@ -11,8 +11,9 @@ from pathlib import Path
 from typing import Any
 
 from sugarcoat.cli.app import app
-from sugarcoat.testing import children_of
 from typer.testing import CliRunner
+
+from sugarcoat.testing import children_of
 
 __all__ = ["SUGAR", "SYSTEMS", "RunningSystem", "sugar", "wait_until"]
 
