@@ -466,7 +466,7 @@ class EventWatcher:
         with self._eval_lock:
             names = set(slot.event.topic_names()) | set(slot.extra_topics)
             entries = {n: e for n, e in self._bb.items() if n in names}
-        self._submit(slot, Firing(slot.event, time.monotonic(), entries))
+        self._submit(slot, Firing(slot.event, self._now(), entries))
         return True
 
     # ----------------------------------------------------------------- dispatch
