@@ -321,6 +321,8 @@ class Action:
             ActionError: a live value is missing or a system action is not bound.
             Exception: whatever the method raises (the dispatcher logs it).
         """
+        if msgs is None and self._live:  # a fallback: the latest messages of the owner
+            msgs = self._latest_msgs()
         args, kwargs = self.resolved_arguments(msgs)
         if self.system_name is not None:
             if self.context is None:
@@ -331,6 +333,13 @@ class Action:
                 )
             return self.method(self.context, *args, **kwargs)
         return self.method(*args, **kwargs)
+
+    def _latest_msgs(self) -> Mapping[str, Any] | None:
+        """``{topic: latest msg}`` of the component that runs this action (its inputs):
+        live values of an action run outside an event (a fallback) read them."""
+        owner = self.component or getattr(self.context, "node", None)
+        latest = getattr(owner, "latest_msgs", None)
+        return latest() if callable(latest) else None
 
     def __repr__(self) -> str:
         return f"Action({self.name!r}, args={self.args!r}, kwargs={self.kwargs!r})"

@@ -239,6 +239,11 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
         """Output publishers by topic name (filled on configure)."""
         return self._wiring.publishers
 
+    def latest_msgs(self) -> dict[str, Any]:
+        """``{input topic name: latest message}`` of the inputs that received one (what
+        live values ``${topic.field}`` of the component's fallback actions read)."""
+        return {name: cb.msg for name, cb in list(self.callbacks.items()) if cb.got_msg}
+
     @property
     def fallbacks(self) -> ComponentFallbacks:
         """The component's fallbacks (bound to it)."""

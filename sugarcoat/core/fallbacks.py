@@ -95,7 +95,9 @@ class MethodRef:
     def __call__(self) -> Any:
         if self._bound is None:
             raise FallbackError(f"fallback action {self.name!r} is not bound to a component")
-        return self._bound(**self.kwargs)
+        from .action import Action  # live values ${topic.field}: the component's latest msgs
+
+        return Action(self._bound, kwargs=self.kwargs)()
 
     def describe(self) -> Any:
         return {"method": self.name, "kwargs": dict(self.kwargs)} if self.kwargs else self.name

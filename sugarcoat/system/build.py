@@ -20,6 +20,7 @@ Only this module of :mod:`sugarcoat.system` imports the runtime (lazily, in
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -215,6 +216,22 @@ def _params_for_runtime(params: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
+_LIVE_KEY = re.compile(r"\$\{([A-Za-z_][A-Za-z0-9_]*)(?=[.\[}])")
+
+
+def _alias_live(value: Any, topics: Mapping[str, Any]) -> Any:
+    """``${key.field}`` → ``${/topic/name.field}`` (a fallback resolves live values against
+    its component's input topics by name; the file's topic keys are not known there)."""
+    if isinstance(value, str):
+        return _LIVE_KEY.sub(lambda m: "${" + topics[m.group(1)].name if m.group(1) in topics
+                             else m.group(0), value)
+    if isinstance(value, dict):
+        return {k: _alias_live(v, topics) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_alias_live(v, topics) for v in value]
+    return value
+
+
 def _fallbacks_dict(comp: ComponentSpec, topics: Mapping[str, Any]) -> dict[str, Any] | None:
     """The component's fallbacks in the data form of ``ComponentFallbacks.from_dict``."""
     if comp.fallbacks is None:
@@ -228,10 +245,10 @@ def _fallbacks_dict(comp: ComponentSpec, topics: Mapping[str, Any]) -> dict[str,
         items: list[Any] = []
         for a in fb.do:
             if a.is_component_method:
-                items.append({"method": a.method, "kwargs": dict(a.params)}
+                items.append({"method": a.method, "kwargs": _alias_live(dict(a.params), topics)}
                              if a.params else a.method)
             else:
-                params = _params_for_runtime(a.params)
+                params = _alias_live(_params_for_runtime(a.params), topics)
                 topic = params.get("topic")
                 if isinstance(topic, str) and topic in topics:
                     params["topic"] = topics[topic].to_dict()

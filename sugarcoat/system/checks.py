@@ -38,6 +38,10 @@ from sugarcoat.system.typecheck import (
 __all__ = ["Checker"]
 
 
+def _m_list(value: Any) -> list[Any]:
+    return value if isinstance(value, list) else []
+
+
 def _m(value: Any) -> dict[str, Any]:
     return value if isinstance(value, dict) else {}
 
@@ -170,10 +174,12 @@ class Checker(ActionChecks):
         info = self.infos.get(name)
         if info is not None:
             self.check_config(name, comp, info, path)
+        # live values in fallbacks read the latest message of the component's own inputs
+        inputs = {t for t in _m_list(comp.get("inputs")) if isinstance(t, str)}
         for key in FALLBACK_KEYS:
             fb = _m(_m(comp.get("fallbacks")).get(key))
             for act, sub in _items(fb.get("do"), path + ("fallbacks", key, "do")):
-                self.check_action(act, sub, owner=name, event_topics=None)
+                self.check_action(act, sub, owner=name, event_topics=inputs)
 
     def check_config(self, name: str, comp: dict[str, Any], info: ComponentInfo,
                      path: PathT) -> None:

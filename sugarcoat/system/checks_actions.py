@@ -91,7 +91,7 @@ class ActionChecks:
             params = {k: v for k, v in act.items() if k != "action"}
         else:
             return
-        self.check_live(params, path, event_topics)
+        self.check_live(params, path, event_topics, fallback_of=owner)
         if "." in name:
             comp, _, method = name.partition(".")
             self.check_method(comp, method, _m(params.get("args")), npath, path,
@@ -251,8 +251,9 @@ class ActionChecks:
                 self.error(path + (body,) + sub, msg, hint, stage="types")
 
     def check_live(self, params: dict[str, Any], path: PathT,
-                   event_topics: set[str] | None) -> None:
-        """Live values ``${topic.field}``: a watched topic and a real field."""
+                   event_topics: set[str] | None, fallback_of: str | None = None) -> None:
+        """Live values ``${topic.field}``: a watched topic (a fallback: an input of its
+        component, whose latest message it reads) and a real field."""
         for sub, ref in live_refs(params):
             where = path + sub
             ref, spec = split_format_spec(ref)
@@ -277,8 +278,14 @@ class ActionChecks:
                            did_you_mean(node.topic, self.topics))
                 continue
             if node.topic not in event_topics:
-                self.error(where, f"live value '${{{ref}}}' reads topic '{node.topic}', which "
-                           f"the event's condition does not watch")
+                if fallback_of is not None:
+                    self.error(where, f"live value '${{{ref}}}' reads topic '{node.topic}', "
+                               f"which component '{fallback_of}' does not subscribe to",
+                               "a fallback's live values read the latest message of one of "
+                               "its component's inputs")
+                else:
+                    self.error(where, f"live value '${{{ref}}}' reads topic '{node.topic}', "
+                               f"which the event's condition does not watch")
                 continue
             resolved = self.topic_types.get(node.topic)
             name = _m(self.topics[node.topic]).get("name")

@@ -35,3 +35,14 @@ class BrokenUntilFixed(BaseComponent):
     def _execution_step(self) -> None:
         if not self.fixed:
             raise RuntimeError("broken until fixed")
+
+
+class Talker(BaseComponent):
+    """Publishes ``config.mark`` on its one output at loop_rate."""
+
+    def __init__(self, component_name: str, config: MarkConfig | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(component_name, config=config, **kwargs)
+
+    def _execution_step(self) -> None:
+        self.publishers_dict[self.outputs[0].name].publish(self.config.mark)

@@ -1,6 +1,4 @@
-# case: no live values in fallbacks
-# expect: 19:44 live value '${battery.data}' outside an event @ components.driver.fallbacks.on_any_fail.do.msg
-#   hint: live values take a field of the message that fired an event
+# case: live values in fallbacks read the latest message of the component's own inputs
 version: 1
 name: t
 topics:
@@ -16,4 +14,4 @@ components:
     inputs: [battery]
     outputs: [cmd_vel]
     fallbacks:
-      on_any_fail: {do: {action: log, msg: "${battery.data}"}}
+      on_any_fail: {do: {action: log, msg: "battery at ${battery.data}"}}
