@@ -28,7 +28,28 @@ __all__ = [
     "DependencyCycleError",
     "ControlError",
     "NoSuchSystemError",
+    "MAX_REPR_CHARS",
+    "short_repr",
 ]
+
+#: the longest repr of a value quoted in an error (longer ones are cut, with their size)
+MAX_REPR_CHARS = 80
+
+
+def short_repr(value: Any, limit: int = MAX_REPR_CHARS) -> str:
+    """``repr(value)`` cut to ``limit`` characters, with a marker and the full size.
+
+    Never fails: an int past Python's 4300-digit repr limit is described, not shown.
+    """
+    try:
+        text = repr(value)
+    except ValueError:  # int too large to convert to a string
+        if isinstance(value, int):
+            return f"<an integer of about {int(value.bit_length() * 0.30103) + 1} digits>"
+        return f"<a {type(value).__name__}>"
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}...<cut, {len(text)} chars>"
 
 
 class SugarcoatError(Exception):
@@ -64,7 +85,8 @@ class SugarcoatError(Exception):
             parts.append(f"@ {self.path}")
         text = " ".join(parts)
         if self.expected is not None or self.got is not None:
-            text += f" (expected {self.expected}, got {self.got!r})"
+            text += (f" (expected {_short_str(self.expected)}, "
+                     f"got {short_repr(self.got)})")
         if self.hint:
             text += f"; hint: {self.hint}"
         return text
@@ -75,10 +97,17 @@ class SugarcoatError(Exception):
             "type": type(self).__name__,
             "message": self.message,
             "path": self.path,
-            "expected": None if self.expected is None else str(self.expected),
-            "got": None if self.got is None else repr(self.got),
+            "expected": None if self.expected is None else _short_str(self.expected),
+            "got": None if self.got is None else short_repr(self.got),
             "hint": self.hint,
         }
+
+
+def _short_str(value: Any) -> str:
+    text = value if isinstance(value, str) else short_repr(value, 10 * MAX_REPR_CHARS)
+    if len(text) > 10 * MAX_REPR_CHARS:
+        return f"{text[:10 * MAX_REPR_CHARS]}...<cut, {len(text)} chars>"
+    return text
 
 
 class ConfigIssue(SugarcoatError):

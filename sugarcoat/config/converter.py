@@ -30,7 +30,7 @@ from cattrs.errors import (
     IterableValidationNote,
 )
 
-from sugarcoat.errors import ConfigError, ConfigIssue
+from sugarcoat.errors import ConfigError, ConfigIssue, short_repr
 
 from .validators import ValidatorFailure
 
@@ -228,7 +228,7 @@ def issues_from_exception(exc: BaseException, path: str, expected: Any = None) -
         known = sorted(f.alias or f.name for f in attrs.fields(exc.cl)) if attrs.has(exc.cl) else []
         return [
             ConfigIssue(
-                f"unknown key {key!r}",
+                f"unknown key {short_repr(key, 60)}",
                 path=_join(path, key),
                 expected="one of " + ", ".join(known) if known else None,
                 got=key,

@@ -35,7 +35,15 @@ from sugarcoat.system.typecheck import (
     resolve_type,
 )
 
-__all__ = ["Checker"]
+__all__ = ["Checker", "RESERVED_TOPICS", "STATUS_TYPE"]
+
+#: topics every ROS node has, with their types
+RESERVED_TOPICS = {
+    "/rosout": "rcl_interfaces/msg/Log",
+    "/parameter_events": "rcl_interfaces/msg/ParameterEvent",
+}
+#: the type of ``<component>/status``, the heartbeat of every component
+STATUS_TYPE = "sugarcoat_interfaces/msg/ComponentStatus"
 
 
 def _m_list(value: Any) -> list[Any]:
@@ -152,6 +160,7 @@ class Checker(ActionChecks):
             if isinstance(event, dict):
                 self.check_event(name, event, ("events", name))
         self.check_agreement()
+        self.check_reserved()
         self.check_cycles()
         self.check_usage()
 
@@ -191,7 +200,7 @@ class Checker(ActionChecks):
         file_path = path + ("config_file",)
         if isinstance(comp.get("config_file"), str) and comp["config_file"]:
             target = self.base / comp["config_file"]
-            if not target.is_file():
+            if not target.exists():
                 self.error(file_path, f"config file '{comp['config_file']}' not found",
                            f"looked for {target}", stage="config")
                 return
@@ -311,6 +320,25 @@ class Checker(ActionChecks):
                     self.error(site.path, f"topic '{name}' is {site.ros_type} here but "
                                f"{first.ros_type} at line {line}",
                                "a topic has one type: make them agree", stage="types")
+
+    def check_reserved(self) -> None:
+        """Topics ROS or Sugarcoat already use (``/rosout``, ``/parameter_events``,
+        ``<component>/status``) may not be given another type."""
+        ns = _m(_m(self.doc.data).get("launch")).get("namespace")
+        ns = "/" + ns.strip("/") if isinstance(ns, str) and ns.strip("/") else ""
+        reserved = dict(RESERVED_TOPICS)
+        for comp in self.components:
+            reserved[f"{ns}/{comp}/status"] = STATUS_TYPE
+        for name, sites in self.sites.items():
+            full = name if name.startswith("/") else f"{ns}/{name}"
+            want = reserved.get(full)
+            if want is None:
+                continue
+            for site in sites:
+                if site.ros_type and site.ros_type != want:
+                    self.error(site.path, f"topic '{name}' is {full}, which ROS or "
+                               f"Sugarcoat already uses with type {want}",
+                               "choose another topic name", stage="types")
 
     def check_cycles(self) -> None:
         """Report each ``depends_on`` cycle once (iterative DFS)."""

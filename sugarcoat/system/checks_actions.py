@@ -11,7 +11,13 @@ import re
 from typing import Any
 
 from sugarcoat.core.formatting import FORMAT_SPEC, split_format_spec
-from sugarcoat.errors import ComponentError, ConditionError, ConfigError, SugarcoatError
+from sugarcoat.errors import (
+    ComponentError,
+    ConditionError,
+    ConfigError,
+    SugarcoatError,
+    short_repr,
+)
 from sugarcoat.system.conditions import (
     ConditionSyntaxError,
     FieldTruth,
@@ -46,9 +52,13 @@ def issue_message(issue: Any) -> str:
     msg = str(issue.message)
     if msg.startswith("unknown key") or (issue.expected is None and issue.got is None):
         return msg
-    if issue.got is not None and (repr(issue.got) in msg or str(issue.got) in msg):
+    got = short_repr(issue.got)
+    if issue.got is not None and (got in msg or (isinstance(issue.got, str)
+                                                 and issue.got in msg)):
         return msg
-    return msg + f" (expected {issue.expected}, got {issue.got!r})"
+    expected = short_repr(issue.expected) if not isinstance(issue.expected, str) \
+        else issue.expected
+    return msg + f" (expected {expected}, got {got})"
 
 
 class ActionChecks:
@@ -161,7 +171,7 @@ class ActionChecks:
             live = isinstance(value, str) and LIVE_VALUE.fullmatch(value)
             if kind and not live and not fits(kind, value):
                 self.error(path + ("args", key), f"argument '{key}' of {comp}.{method} is "
-                           f"{p.annotation}; got {value!r}", stage="types")
+                           f"{p.annotation}; got {short_repr(value)}", stage="types")
         missing = [p for p in act.required if p not in args]
         if missing:
             hint = (f"write {{action: {comp}.{method}, args: {{{missing[0]}: ...}}}}" if bare
@@ -230,7 +240,7 @@ class ActionChecks:
             return
         m = _IFACE.match(type_name)
         if m is None:
-            self.error(path + ("type",), f"{type_name!r} is not an interface name",
+            self.error(path + ("type",), f"{short_repr(type_name)} is not an interface name",
                        "e.g. std_srvs/srv/Trigger", stage="types")
             return
         from sugarcoat.io.introspection import msg_class_from_name

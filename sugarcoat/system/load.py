@@ -9,18 +9,28 @@ scans the text for them.
 
 from __future__ import annotations
 
+import datetime
 import os
 import re
+import sys
 import tomllib
-from pathlib import Path
 from typing import Any
 
 import attrs
 import yaml
 
+from sugarcoat.config.files import (
+    MAX_DEPTH,
+    MAX_FILE_BYTES,
+    MAX_NODES,
+    FileRefusedError,
+    YamlTooBigError,
+    count_yaml_events,
+    read_regular_file,
+)
 from sugarcoat.errors import SystemFileError
 from sugarcoat.system.diagnostics import Diagnostic, PathT, format_path
-from sugarcoat.system.tomlpos import Loc, scan_toml
+from sugarcoat.system.tomlpos import Loc, TomlTooDeep, scan_toml
 
 __all__ = [
     "Document",
@@ -32,11 +42,9 @@ __all__ = [
     "load_document",
     "parse_text",
     "format_of",
+    "TOML_DATETIME",
 ]
 
-MAX_FILE_BYTES = 16 * 1024 * 1024
-MAX_NODES = 500_000
-MAX_DEPTH = 64
 
 _LOADER: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _YAML_SCALARS = {
@@ -52,6 +60,9 @@ _MAP = "tag:yaml.org,2002:map"
 _SEQ = "tag:yaml.org,2002:seq"
 _MERGE = "tag:yaml.org,2002:merge"
 _TOML_AT = re.compile(r"\s*\(at line (\d+), column (\d+)\)\s*$")
+#: the message of a TOML date or time value (refused)
+TOML_DATETIME = "TOML dates and times are not supported"
+_MAX_INT_DIGITS = sys.get_int_max_str_digits() or 4300
 _TOML_END = re.compile(r"\s*\(at end of document\)\s*$")
 
 
@@ -151,28 +162,21 @@ def load_document(path: str | os.PathLike[str]) -> tuple[Document | None, list[D
     Returns:
         The document (``None`` when it does not parse) and the parse diagnostics.
 
+    Only a regular file is read (a FIFO, a device or a pipe given as ``/dev/stdin`` is
+    refused before anything is read), at most :data:`MAX_FILE_BYTES` bytes.
+
     Raises:
-        UnreadableFileError: the file is missing, a directory or not readable.
+        UnreadableFileError: the file is missing, a directory, not readable or not a
+            regular file.
     """
     name = str(path)
-    p = Path(path)
     try:
-        if p.is_dir():
-            raise UnreadableFileError(f"{name} is a directory, not a system file", path=name)
-        size = p.stat().st_size
-        if size > MAX_FILE_BYTES:
-            return None, [_diag(name, f"file too large ({size} bytes; the limit is "
-                                      f"{MAX_FILE_BYTES} bytes)")]
-        raw = p.read_bytes()
-    except UnreadableFileError:
-        raise
-    except FileNotFoundError as exc:
-        raise UnreadableFileError(f"no such file: {name}", path=name) from exc
-    except PermissionError as exc:
-        raise UnreadableFileError(f"permission denied: {name}", path=name) from exc
-    except OSError as exc:
-        raise UnreadableFileError(f"cannot read {name}: {exc.strerror or exc}",
-                                  path=name) from exc
+        raw = read_regular_file(name, MAX_FILE_BYTES, what="system file")
+    except FileRefusedError as exc:
+        if exc.reason == "too-large":
+            return None, [_diag(name, exc.message,
+                                hint="split the system, or shorten its lists")]
+        raise UnreadableFileError(exc.message, path=name, hint=exc.hint) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -209,24 +213,61 @@ def parse_text(text: str, file: str = "<string>", fmt: str = "yaml"
 # --------------------------------------------------------------------------- TOML
 
 
+_LONG_INT = re.compile(rf"[0-9][0-9_]{{{_MAX_INT_DIGITS},}}")
+
+
 def _parse_toml(text: str, file: str) -> tuple[Document | None, list[Diagnostic]]:
+    # The scanner runs first (linear, and it stops at MAX_DEPTH levels of keys, tables or
+    # arrays), so a deep document is refused before tomllib builds it.
+    try:
+        locs, key_locs, _dups = scan_toml(text, max_depth=MAX_DEPTH)
+    except TomlTooDeep as exc:
+        return None, [_diag(file, f"nesting deeper than {MAX_DEPTH} levels (keys, tables "
+                                  f"or arrays)", exc.loc.line, exc.loc.col,
+                            "flatten the structure")]
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         return None, [_toml_error(text, file, str(exc))]
     except RecursionError:
         return None, [_diag(file, "nesting too deep to parse")]
-    try:
-        locs, key_locs, _dups = scan_toml(text)
-    except RecursionError:
-        return None, [_diag(file, "nesting too deep to parse")]
+    except ValueError:  # an integer past Python's int-from-string limit (4300 digits)
+        m = _LONG_INT.search(text)
+        line, col = (_line_col(text, m.start()) if m else (1, 1))
+        return None, [_diag(file, f"integer too long (more than {_MAX_INT_DIGITS} digits)",
+                            line, col, "numbers in a system file are small")]
     locs.setdefault((), Loc(1, 1))
-    return Document(file, "toml", data, locs, key_locs), []
+    doc = Document(file, "toml", data, locs, key_locs)
+    return doc, _toml_datetimes(doc)
+
+
+def _line_col(text: str, pos: int) -> tuple[int, int]:
+    line = text.count("\n", 0, pos) + 1
+    return line, pos - (text.rfind("\n", 0, pos) + 1) + 1
+
+
+def _toml_datetimes(doc: Document) -> list[Diagnostic]:
+    """TOML dates and times are refused: nothing in a system file takes one (and they
+    cannot be passed on to a component process)."""
+    out: list[Diagnostic] = []
+    stack: list[tuple[Any, PathT]] = [(doc.data, ())]
+    while stack:
+        value, path = stack.pop()
+        if isinstance(value, dict):
+            stack.extend((v, path + (k,)) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, path + (i,)) for i, v in enumerate(value))
+        elif isinstance(value, datetime.date | datetime.time):
+            loc = doc.loc(path)
+            out.append(_diag(doc.file, TOML_DATETIME, loc.line,
+                             loc.col, "write it as a string (quoted) or a number of "
+                             "seconds", path))
+    return sorted(out, key=lambda d: (d.line, d.col))
 
 
 def _toml_error(text: str, file: str, message: str) -> Diagnostic:
     try:
-        _locs, _keys, dups = scan_toml(text)
+        _locs, _keys, dups = scan_toml(text, max_depth=MAX_DEPTH)
     except Exception:  # noqa: BLE001 - the scanner is best effort on broken text
         dups = []
     if dups:
@@ -369,6 +410,10 @@ def _yaml_hint(text: str, exc: yaml.MarkedYAMLError, line: int) -> str | None:
 
 
 def _parse_yaml(text: str, file: str) -> tuple[Document | None, list[Diagnostic]]:
+    try:
+        count_yaml_events(text, MAX_NODES)  # before composing: a huge list ends here
+    except YamlTooBigError as exc:
+        return None, [_diag(file, exc.message, exc.line, exc.col, exc.hint)]
     try:
         loader = _LOADER(text)
         try:

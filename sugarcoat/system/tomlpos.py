@@ -14,7 +14,7 @@ import bisect
 import json
 from typing import NamedTuple
 
-__all__ = ["Loc", "scan_toml"]
+__all__ = ["Loc", "TomlTooDeep", "scan_toml"]
 
 PathT = tuple[str | int, ...]
 _BARE = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-")
@@ -38,8 +38,18 @@ class _Stop(Exception):
     pass
 
 
+class TomlTooDeep(Exception):
+    """Keys, tables or arrays nest deeper than the scanner's ``max_depth``; ``loc`` is
+    where."""
+
+    def __init__(self, loc: Loc) -> None:
+        super().__init__(f"too deep at {loc.line}:{loc.col}")
+        self.loc = loc
+
+
 class _Scanner:
-    def __init__(self, text: str) -> None:
+    def __init__(self, text: str, max_depth: int | None = None) -> None:
+        self.max_depth = max_depth
         self.t = text
         self.n = len(text)
         self.i = 0
@@ -73,6 +83,11 @@ class _Scanner:
     def skip_line(self) -> None:
         while self.i < self.n and self.t[self.i] != "\n":
             self.i += 1
+
+    def check_depth(self, depth: int, pos: int | Loc) -> None:
+        """Raise TomlTooDeep past ``max_depth`` (keeps every path short: linear cost)."""
+        if self.max_depth is not None and depth > self.max_depth:
+            raise TomlTooDeep(pos if isinstance(pos, Loc) else self.at(pos))
 
     def define(self, path: PathT, loc: Loc) -> None:
         first = self.defined.get(path)
@@ -145,6 +160,7 @@ class _Scanner:
 
     # -- values
     def value(self, path: PathT, depth: int = 0) -> None:
+        self.check_depth(len(path), self.i)
         if depth > 200:
             raise _Stop
         ch = self.peek()
@@ -188,6 +204,7 @@ class _Scanner:
 
     def keyval(self, base: PathT, depth: int = 0) -> None:
         parts = self.key()
+        self.check_depth(len(base) + len(parts), parts[0][1])
         if self.peek() != "=":
             raise _Stop
         self.i += 1
@@ -216,6 +233,7 @@ class _Scanner:
         is_aot = self.t.startswith("[[", self.i)
         self.i += 2 if is_aot else 1
         parts = self.key()
+        self.check_depth(2 * len(parts) if is_aot else len(parts), start)
         self.skip_ws()
         self.i += 2 if is_aot else 1
         loc = self.at(start)
@@ -252,18 +270,22 @@ class _Scanner:
                 self.skip_line()
 
 
-def scan_toml(text: str) -> tuple[dict[PathT, Loc], dict[PathT, Loc], list[tuple[PathT, Loc, Loc]]]:
-    """Positions of every value of a TOML document.
+def scan_toml(text: str, max_depth: int | None = None
+              ) -> tuple[dict[PathT, Loc], dict[PathT, Loc], list[tuple[PathT, Loc, Loc]]]:
+    """Positions of every value of a TOML document, in time linear in its size.
 
     Args:
         text: the TOML text.
+        max_depth: when given, a key path longer than this (dotted keys, table headers,
+            nested arrays and inline tables) raises :class:`TomlTooDeep`: it keeps every
+            recorded path short, so the scan stays linear.
 
     Returns:
         ``(locs, key_locs, duplicates)``: value positions and key positions by key path,
         and every key defined twice as ``(path, where, first definition)``. On text it
         cannot follow, what was found up to there.
     """
-    scanner = _Scanner(text)
+    scanner = _Scanner(text, max_depth)
     try:
         scanner.run()
     except (_Stop, IndexError, RecursionError):

@@ -23,7 +23,7 @@ from typing import Any
 
 import jsonschema
 
-from sugarcoat.errors import SystemFileError
+from sugarcoat.errors import SystemFileError, short_repr
 from sugarcoat.system.args import arg_specs
 from sugarcoat.system.diagnostics import (
     ERROR,
@@ -35,7 +35,7 @@ from sugarcoat.system.diagnostics import (
     has_errors,
 )
 from sugarcoat.system.expand import Expansion, expand_document
-from sugarcoat.system.load import Document, Loc, load_document, parse_text
+from sugarcoat.system.load import TOML_DATETIME, Document, Loc, load_document, parse_text
 from sugarcoat.system.model import SUPPORTED_VERSIONS, SystemFile
 from sugarcoat.system.registry import Registry, default_registry
 
@@ -102,11 +102,11 @@ class Reporter:
         self.diags: list[Diagnostic] = []
         self._seen: set[tuple[Any, ...]] = set()
         self._error_paths: set[PathT] = set()
+        self._error_prefixes: set[PathT] = set()  # every prefix of an error's path
 
     def has_errors_under(self, path: PathT) -> bool:
         """Whether an error was reported at ``path`` or below it."""
-        n = len(path)
-        return any(p[:n] == tuple(path) for p in self._error_paths)
+        return tuple(path) in self._error_prefixes
 
     def add(self, path: PathT, message: str, hint: str | None = None, *, stage: str,
             severity: str = ERROR, key: bool = False, loc: Loc | None = None) -> None:
@@ -121,7 +121,9 @@ class Reporter:
             return
         self._seen.add(ident)
         if severity == ERROR:
-            self._error_paths.add(tuple(path))
+            path = tuple(path)
+            self._error_paths.add(path)
+            self._error_prefixes.update(path[:i] for i in range(len(path) + 1))
         self.diags.append(Diagnostic(
             severity=severity, message=message, hint=hint, stage=stage, file=file,
             path=format_path(path),
@@ -164,7 +166,7 @@ def _got(value: Any) -> str:
     if isinstance(value, float):
         return "a number"
     if isinstance(value, str):
-        return f"the string {value!r}" if len(value) < 40 else "a string"
+        return f"the string {short_repr(value)}" if len(value) < 40 else "a string"
     if isinstance(value, list):
         return "a list"
     if isinstance(value, dict):
@@ -175,12 +177,23 @@ def _got(value: Any) -> str:
 def _pattern_message(path: PathT, value: Any) -> tuple[str, str | None]:
     last = next((p for p in reversed(path) if isinstance(p, str)), "")
     if last == "name" and len(path) > 1:
-        return f"{value!r} is not a valid ROS topic name", "e.g. /battery_level"
+        if isinstance(value, str) and value.startswith("~"):
+            return (f"{short_repr(value)}: private topic names (~) are not supported",
+                    "a topic is shared by components: write its full name, e.g. "
+                    "/driver/cmd")
+        if isinstance(value, str) and value.endswith("/"):
+            return (f"{short_repr(value)} is not a valid ROS topic name (a trailing '/')",
+                    f"write {value.rstrip('/') or '/x'}")
+        return f"{short_repr(value)} is not a valid ROS topic name", "e.g. /battery_level"
     if last == "action" or (path and isinstance(path[-1], int) and last == "do"):
-        return f"{value!r} is not an action name", "write component.method or an action name"
+        return (f"{short_repr(value)} is not an action name",
+                "write component.method or an action name")
     if last == "namespace":
-        return f"{value!r} is not a valid ROS namespace", "e.g. /robot1"
-    return (f"{value!r} is not an identifier",
+        if isinstance(value, str) and len(value) > 1 and value.endswith("/"):
+            return (f"{short_repr(value)} is not a valid ROS namespace (it ends with '/')",
+                    f"remove the trailing '/': write {short_repr(value.rstrip('/'))}")
+        return f"{short_repr(value)} is not a valid ROS namespace", "e.g. /robot1"
+    return (f"{short_repr(value)} is not an identifier",
             "identifiers start with a letter, then letters, digits or _")
 
 
@@ -223,7 +236,8 @@ def _schema_error(rep: Reporter, err: jsonschema.ValidationError) -> None:
     elif v == "enum":
         options = list(err.validator_value)
         if path == ("version",):
-            rep.error(path, f"unsupported version {inst!r}: this program reads version "
+            rep.error(path, f"unsupported version {short_repr(inst)}: this program reads "
+                            f"version "
                             f"{', '.join(map(str, SUPPORTED_VERSIONS))}",
                       "write version: 1", stage=st)
             return
@@ -237,7 +251,8 @@ def _schema_error(rep: Reporter, err: jsonschema.ValidationError) -> None:
     elif v in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
         sym = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=",
                "exclusiveMaximum": "<"}[v]
-        rep.error(path, f"must be {sym} {err.validator_value}, got {inst!r}", stage=st)
+        rep.error(path, f"must be {sym} {err.validator_value}, got {short_repr(inst)}",
+                  stage=st)
     elif v == "minItems":
         rep.error(path, "must not be empty (give at least one item)", stage=st)
     elif v == "minProperties":
@@ -248,7 +263,8 @@ def _schema_error(rep: Reporter, err: jsonschema.ValidationError) -> None:
     elif v == "uniqueItems":
         rep.error(path, "has duplicate items", stage=st)
     elif v == "const":
-        rep.error(path, f"expected {err.validator_value!r}, got {inst!r}", stage=st)
+        rep.error(path, f"expected {short_repr(err.validator_value)}, got "
+                        f"{short_repr(inst)}", stage=st)
     else:
         rep.error(path, err.message, stage=st)
 
@@ -263,6 +279,7 @@ def validate_document(doc: Document, registry: Registry | None = None,
         base_dir: the directory ``config_file`` paths are relative to.
     """
     from sugarcoat.system.checks import Checker
+    from sugarcoat.system.checks_limits import check_limits
     from sugarcoat.system.fill import build_model
 
     rep = Reporter(doc)
@@ -274,6 +291,7 @@ def validate_document(doc: Document, registry: Registry | None = None,
         rep.error((), f"expected a map at the top level, got {_got(doc.data)}", stage="schema")
         return ValidationResult(None, rep.diags, doc.file)
     _schema_stage(rep, doc.data)
+    check_limits(doc.data, rep)
     base = Path(base_dir) if base_dir is not None else Path(doc.file).resolve().parent
     checker = Checker(doc, rep, registry or default_registry(), base)
     checker.run()
@@ -285,7 +303,11 @@ def validate_document(doc: Document, registry: Registry | None = None,
 
 def _finish(result: ValidationResult, parse_diags: list[Diagnostic],
             expansion: Expansion | None = None) -> ValidationResult:
-    diags = sorted([*parse_diags, *result.diagnostics], key=Diagnostic.sort_key)
+    # one error per value: a later stage does not report again a TOML date parsing refused
+    refused = {d.path for d in parse_diags if d.severity == ERROR and d.path
+               and d.message.startswith(TOML_DATETIME)}
+    later = [d for d in result.diagnostics if d.path not in refused]
+    diags = sorted([*parse_diags, *later], key=Diagnostic.sort_key)
     model = result._model if not has_errors(diags) else None
     if model is not None and expansion is not None and expansion.decls:
         model = functools.partial(_with_args, model, expansion)
