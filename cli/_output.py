@@ -27,7 +27,13 @@ __all__ = [
     "exit_with",
     "write_output",
     "print_diagnostics",
+    "plain",
+    "clip",
+    "MAX_CELL_CHARS",
 ]
+
+#: the longest value shown in a table cell or an event line (longer ones are cut, marked)
+MAX_CELL_CHARS = 60
 
 EXIT_OK = 0
 EXIT_INVALID = 1
@@ -49,6 +55,21 @@ def console() -> Console:
 def err_console() -> Console:
     """A console on the current stderr."""
     return Console(file=sys.stderr, soft_wrap=True, highlight=False)
+
+
+def plain(value: Any) -> Any:
+    """A rich ``Text`` of ``value`` as is: data and file content are never rich markup
+    (``[/]`` in a topic's String is shown, not parsed)."""
+    from rich.text import Text
+
+    return Text(str(value))
+
+
+def clip(text: str, limit: int = MAX_CELL_CHARS) -> str:
+    """``text`` cut to ``limit`` characters, with a marker and its full size."""
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}...<cut, {len(text)} chars>"
 
 
 def print_error(message: str, hint: str | None = None) -> None:

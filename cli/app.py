@@ -7,8 +7,11 @@ file or failure, 2 usage error or unreadable file; no command prints a traceback
 
 from __future__ import annotations
 
+import errno
 import importlib
+import os
 import sys
+from typing import NoReturn
 
 import typer
 
@@ -45,13 +48,55 @@ def build_app() -> typer.Typer:
 
 app = build_app()
 
+#: errors writing the output: no space (``/dev/full``), I/O error, a closed pipe, quota
+_OUTPUT_ERRNOS = {errno.ENOSPC, errno.EIO, errno.EPIPE, errno.EDQUOT, errno.EFBIG}
+
+
+def _stdout_broken() -> bool:
+    """Whether writing to stdout fails (so the error came from the output)."""
+    try:
+        sys.stdout.write("")
+        sys.stdout.flush()
+    except OSError:
+        return True
+    return False
+
+
+def _flush_stdout() -> None:
+    """Flush stdout now, so a full disk or a closed pipe is seen here, not at exit."""
+    if sys.stdout is not None:
+        sys.stdout.flush()
+
+
+def _output_failed(exc: OSError) -> NoReturn:
+    """stdout cannot be written (``/dev/full``, a closed pipe): a clear error, exit 2."""
+    try:  # later flushes (at interpreter exit) go nowhere instead of failing again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+    if exc.errno != errno.EPIPE:  # a reader that went away needs no message
+        try:
+            print(f"error: cannot write the output: {exc.strerror or exc}", file=sys.stderr)
+        except OSError:
+            pass
+    raise SystemExit(2) from None
+
 
 def main() -> None:
     """Console-script entry point (``sugar``)."""
     try:
-        app()
+        try:
+            app()
+        finally:
+            _flush_stdout()
     except SystemExit:
         raise
+    except OSError as exc:
+        if exc.errno in _OUTPUT_ERRNOS and _stdout_broken():
+            _output_failed(exc)
+        print(f"error: internal error: {type(exc).__name__}: {exc}", file=sys.stderr)
+        raise SystemExit(1) from None
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         raise SystemExit(130) from None

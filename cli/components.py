@@ -12,7 +12,15 @@ from typing import Annotated, Any
 
 import typer
 from rich.table import Table
-from sugarcoat.cli._output import EXIT_INVALID, OutputFormat, console, exit_with, print_error
+from rich.text import Text
+from sugarcoat.cli._output import (
+    EXIT_INVALID,
+    OutputFormat,
+    console,
+    exit_with,
+    plain,
+    print_error,
+)
 
 __all__ = ["components", "describe_component", "register"]
 
@@ -47,20 +55,22 @@ def _signature(action: dict[str, Any]) -> str:
 
 def _print(desc: dict[str, Any]) -> None:
     out = console()
-    out.print(f"[bold]{desc['type']}[/bold]  {desc['class']}  (config: {desc['config_class']})")
+    head = Text(desc["type"], style="bold")
+    head.append(f"  {desc['class']}  (config: {desc['config_class']})")
+    out.print(head)
     table = Table(title="config", title_justify="left")
     for col in ("field", "type", "default", "description"):
         table.add_column(col)
     for f in desc["config"]:
         default = "(required)" if f["required"] else repr(f["default"])
         doc = f["description"] + (f" [{f['validators']}]" if f["validators"] else "")
-        table.add_row(f["name"], f["type"], default, doc)
+        table.add_row(*map(plain, (f["name"], f["type"], default, doc)))
     out.print(table)
     actions = Table(title="actions", title_justify="left")
     for col in ("action", "kind", "description"):
         actions.add_column(col)
     for a in desc["actions"]:
-        actions.add_row(_signature(a), a["kind"], a["description"])
+        actions.add_row(*map(plain, (_signature(a), a["kind"], a["description"])))
     out.print(actions)
     out.print()
 

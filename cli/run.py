@@ -28,9 +28,12 @@ from sugarcoat.cli._output import (
     EXIT_INVALID,
     EXIT_OK,
     EXIT_USAGE,
+    MAX_CELL_CHARS,
     OutputFormat,
+    clip,
     exit_with,
     fail,
+    plain,
     print_diagnostics,
     print_error,
 )
@@ -59,36 +62,73 @@ def _load(file: str, assignments: list[str]) -> Any:
     return result.model
 
 
+def _check_trace(trace: str, file: str) -> None:
+    """``--trace`` never appends to the system file (or to anything that is not a file)."""
+    import os
+
+    if trace == "":
+        fail("--trace needs a file name", code=EXIT_USAGE)
+    try:
+        same = os.path.exists(trace) and os.path.samefile(trace, file)
+    except OSError:
+        same = False
+    if same:
+        fail(f"--trace {trace} is the system file: refusing to write the trace into it",
+             "give another file, e.g. --trace trace.jsonl", code=EXIT_USAGE)
+    if os.path.isdir(trace):
+        fail(f"--trace {trace} is a directory", code=EXIT_USAGE)
+
+
 def _print_plan(plan: Any, as_json: bool) -> None:
     if as_json:
         print(json.dumps(plan.to_dict(), indent=2))
         return
     from rich.console import Console
-    from rich.table import Table
+    from rich.text import Text
 
     out = Console(file=sys.stdout, soft_wrap=True, highlight=False)
-    out.print(f"system [bold]{plan.system}[/bold]: mode {plan.mode}, namespace "
-              f"{plan.namespace or '/'}, activation timeout {plan.activation_timeout:g} s")
-    comps = Table(title="components, in activation order", title_justify="left")
-    for col in ("wave", "component", "type", "depends on", "runs in", "hosts events"):
-        comps.add_column(col)
+    head = Text("system ")
+    head.append(plan.system, style="bold")
+    head.append(f": mode {plan.mode}, namespace {plan.namespace or '/'}, activation timeout "
+                f"{plan.activation_timeout:g} s")
+    out.print(head)
     by_name = {c.name: c for c in plan.components}
-    for i, wave in enumerate(plan.waves, start=1):
-        for name in wave:
-            c = by_name[name]
-            where = "own process" if plan.mode == "processes" else "launcher process"
-            comps.add_row(str(i), name, c.type, ", ".join(c.depends_on) or "-", where,
-                          ", ".join(c.hosted_events) or "-")
-    out.print(comps)
-    evs = Table(title="events", title_justify="left")
-    for col in ("event", "when", "run by", "actions"):
-        evs.add_column(col)
-    for e in plan.events:
-        evs.add_row(e.name, e.when, e.owner, ", ".join(e.actions))
-    out.print(evs)
+    where = "own process" if plan.mode == "processes" else "launcher process"
+    rows = [(str(i), name, by_name[name].type, ", ".join(by_name[name].depends_on) or "-",
+             where, ", ".join(by_name[name].hosted_events) or "-")
+            for i, wave in enumerate(plan.waves, start=1) for name in wave]
+    _table(out, "components, in activation order",
+           ("wave", "component", "type", "depends on", "runs in", "hosts events"), rows)
+    _table(out, "events", ("event", "when", "run by", "actions"),
+           [(e.name, e.when, e.owner, ", ".join(e.actions)) for e in plan.events])
     if plan.skipped_events:
-        out.print(f"not started (they act on components left out): "
-                  f"{', '.join(plan.skipped_events)}")
+        out.print(plain(f"not started (they act on components left out): "
+                        f"{', '.join(plan.skipped_events)}"))
+
+
+#: above this many rows a table prints as plain columns (rich takes ~0.5 ms a row)
+_RICH_ROWS = 500
+
+
+def _table(out: Any, title: str, columns: tuple[str, ...], rows: list[tuple[str, ...]]
+           ) -> None:
+    """A rich table of plain text cells (never markup); a big one as aligned columns, so a
+    20,000-component plan prints in well under a second."""
+    if len(rows) > _RICH_ROWS:
+        widths = [max([len(c), *(len(r[k]) for r in rows)]) for k, c in enumerate(columns)]
+        lines = [title, "  ".join(c.ljust(w) for c, w in zip(columns, widths, strict=True))]
+        lines.extend("  ".join(v.ljust(w) for v, w in zip(r, widths, strict=True)).rstrip()
+                     for r in rows)
+        sys.stdout.write("\n".join(lines) + "\n")
+        return
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left")
+    for col in columns:
+        table.add_column(col)
+    for row in rows:
+        table.add_row(*map(plain, row))
+    out.print(table)
 
 
 class _Display:
@@ -153,14 +193,14 @@ class _Display:
         for name, info in self.launcher.status().items():
             table.add_row(*(Text(str(x)) for x in (
                 name, info.lifecycle_state, info.health, info.restarts, info.pid or "-",
-                info.phase)))
+                clip(str(info.phase)))))
         fired = Table(title="recent event firings", title_justify="left")
         for col in ("time", "event", "values", "actions"):
             fired.add_column(col)
         for rec in self._firings(8)[1]:
             fired.add_row(*(Text(x) for x in (
                 time.strftime("%H:%M:%S", time.localtime(rec.get("time") or 0.0)),
-                str(rec.get("event")), _short(rec.get("values", {})), _outcomes(rec))))
+                clip(str(rec.get("event"))), _short(rec.get("values", {})), _outcomes(rec))))
         return Group(table, fired)
 
     def tick(self) -> None:
@@ -180,7 +220,8 @@ class _Display:
             return
         shown = shown[-min(new, _MAX_EVENT_LINES):]
         for rec in shown:
-            print(f"[event] {rec.get('event')} fired: {_short(rec.get('values', {}))} -> "
+            print(f"[event] {clip(str(rec.get('event')))} fired: "
+                  f"{_short(rec.get('values', {}))} -> "
                   f"{_outcomes(rec)}", flush=True)
         if new > len(shown):
             print(f"[event] ... and {new - len(shown)} more firings (see --trace)", flush=True)
@@ -190,15 +231,48 @@ class _Display:
 _MAX_EVENT_LINES = 20
 
 
-def _short(values: Any) -> str:
-    from sugarcoat.control.records import short_text
+def _cut(value: Any, depth: int = 0) -> Any:
+    """``value`` with long strings, long lists and deep nesting cut before rendering (a
+    20 MB string is never serialised whole), each cut marked with the original size."""
+    if isinstance(value, str | bytes):
+        if len(value) > MAX_CELL_CHARS:
+            return f"{value[:MAX_CELL_CHARS]!s}...<cut, {len(value)} chars>"
+        return value if isinstance(value, str) else repr(value)
+    if depth >= 4 and isinstance(value, dict | list | tuple):
+        return f"<cut, {len(value)} items>"
+    if isinstance(value, dict):
+        items = list(value.items())
+        out = {str(k)[:MAX_CELL_CHARS]: _cut(v, depth + 1) for k, v in items[:_MAX_ITEMS]}
+        if len(items) > _MAX_ITEMS:
+            out["..."] = f"<cut, {len(items)} keys>"
+        return out
+    if isinstance(value, list | tuple):
+        out_list = [_cut(v, depth + 1) for v in value[:_MAX_ITEMS]]
+        if len(value) > _MAX_ITEMS:
+            out_list.append(f"<cut, {len(value)} items>")
+        return out_list
+    return value
 
-    return short_text(values, 60)
+
+#: items of a list or map shown in a value
+_MAX_ITEMS = 8
+
+
+def _short(values: Any) -> str:
+    """A value as one short line: long strings and lists are cut (with a marker and the
+    original size) before it is serialised, and the line is cut to 60 characters."""
+    from sugarcoat.core.formatting import short_value
+
+    try:
+        text = json.dumps(short_value(_cut(values)), default=str, sort_keys=True)
+    except (TypeError, ValueError):  # keys of mixed types, an int past 4300 digits
+        text = repr(type(values))
+    return clip(text)
 
 
 def _outcomes(rec: dict[str, Any]) -> str:
-    return ", ".join(f"{o.get('action')}:{'ok' if o.get('ok') else 'error'}"
-                     for o in rec.get("actions", []))
+    return clip(", ".join(f"{o.get('action')}:{'ok' if o.get('ok') else 'error'}"
+                          for o in rec.get("actions", [])), 4 * MAX_CELL_CHARS)
 
 
 def run(
@@ -240,6 +314,7 @@ def run(
                         fmt is OutputFormat.json)
             exit_with(EXIT_OK)
         if trace:
+            _check_trace(trace, file)
             try:
                 open(trace, "a").close()
             except OSError as exc:

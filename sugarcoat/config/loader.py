@@ -18,6 +18,7 @@ otherwise it is flat and returned whole.
 from __future__ import annotations
 
 import json
+import re
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -128,6 +129,24 @@ def _kind(value: Any) -> str:
             bool: "a boolean"}.get(type(value), f"a {type(value).__name__}")
 
 
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,127}")
+
+
+def _check_keys(mapping: Mapping[Any, Any], where: str) -> None:
+    """Every key is a parameter or section name (an identifier, ``/**``).
+
+    A file whose keys are not names (``/etc/shadow`` through a symlink reads as a map of
+    ``root:$6$...`` keys) is refused whole, and none of its keys is quoted.
+    """
+    bad = sum(1 for k in mapping if not (isinstance(k, str) and (
+        k in (SHARED_SECTION, "ros__parameters") or _NAME.fullmatch(k))))
+    if bad:
+        raise ConfigError(
+            f"not a config file: {bad} of its {len(mapping)} keys are not parameter names",
+            path=where, hint="keys are names such as loop_rate (the file's content is not "
+                             "shown)")
+
+
 def _unwrap(section: Any, where: str) -> dict[str, Any]:
     if section is None:
         return {}
@@ -136,6 +155,7 @@ def _unwrap(section: Any, where: str) -> dict[str, Any]:
                           path=where)
     if set(section) == {"ros__parameters"}:
         return _unwrap(section["ros__parameters"], f"{where}.ros__parameters")
+    _check_keys(section, where)
     return dict(section)
 
 
@@ -160,6 +180,7 @@ def load_config_file(path: str | Path, section: str | None = None) -> dict[str, 
         raise ConfigError(f"config file must hold a mapping, not {_kind(data)}",
                           path=str(path),
                           hint="a config file is a map of parameter names to values")
+    _check_keys(data, str(path))
     sectioned = SHARED_SECTION in data or (section is not None and section in data)
     if not sectioned:
         return _unwrap(data, str(path))

@@ -321,8 +321,24 @@ def _seq_eq(a: Any, b: tuple) -> bool:
         return False
 
 
+def _isnan(value: Any) -> bool:
+    return isinstance(value, float) and value != value
+
+
+def _has_nan(value: Any) -> bool:
+    try:
+        return any(isinstance(x, float) and x != x for x in value)
+    except TypeError:
+        return False
+
+
 def make_test(op: Operator, ref: Any, seq: bool) -> Callable[[Any], bool]:
     """The predicate a field leaf applies to the field's value.
+
+    NaN: every comparison with a NaN field value is false: ``==``, ``!=``, ``<``, ``<=``,
+    ``>``, ``>=``, ``in`` and ``not in`` (for a sequence field, ``==`` and ``!=`` are false
+    when an element is NaN). A NaN reading is no reading: an event never fires because a
+    sensor sent NaN. ``not (x == 5)`` is the boolean negation of a false test, so true.
 
     Args:
         op: the operator.
@@ -335,7 +351,9 @@ def make_test(op: Operator, ref: Any, seq: bool) -> Callable[[Any], bool]:
     if op is Operator.EQ:
         return (lambda v: _seq_eq(v, ref)) if seq else (lambda v: v == ref)
     if op is Operator.NE:
-        return (lambda v: not _seq_eq(v, ref)) if seq else (lambda v: v != ref)
+        if seq:
+            return lambda v: not _has_nan(v) and not _seq_eq(v, ref)
+        return lambda v: not _isnan(v) and v != ref
     if op is Operator.LT:
         return lambda v: v < ref
     if op is Operator.LE:
@@ -347,7 +365,7 @@ def make_test(op: Operator, ref: Any, seq: bool) -> Callable[[Any], bool]:
     if op is Operator.IN:
         return lambda v: v in ref
     if op is Operator.NOT_IN:
-        return lambda v: v not in ref
+        return lambda v: not _isnan(v) and v not in ref
     if op is Operator.CONTAINS:
         return lambda v: ref in v
     if op is Operator.NOT_CONTAINS:
