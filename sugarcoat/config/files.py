@@ -157,6 +157,8 @@ def count_yaml_events(text: str, limit: int = MAX_NODES) -> None:
     Raises:
         YamlTooBigError: more than ``limit`` events, located where the limit was passed.
     """
+    if 4 * len(text) < limit:
+        return  # a YAML character makes at most ~2 events (`[?,?]`): too small to matter
     loader = _LOADER(text)
     count = 0
     try:

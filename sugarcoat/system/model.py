@@ -42,8 +42,8 @@ __all__ = [
 ]
 
 IDENT = r"^[A-Za-z][A-Za-z0-9_]*$"
-# No private (``~``) names: a topic is not tied to one node; no trailing ``/`` (ROS refuses it).
-TOPIC_NAME = r"^/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$"
+# ``~`` only as ``~/name`` (ROS refuses ``~name``); no trailing ``/`` (ROS refuses it).
+TOPIC_NAME = r"^(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$"
 # Unambiguous (no nested quantifiers): linear time on any input, no ReDoS.
 NAMESPACE = r"^(/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*|/?)$"
 ACTION_NAME = r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$"

@@ -177,10 +177,10 @@ def _got(value: Any) -> str:
 def _pattern_message(path: PathT, value: Any) -> tuple[str, str | None]:
     last = next((p for p in reversed(path) if isinstance(p, str)), "")
     if last == "name" and len(path) > 1:
-        if isinstance(value, str) and value.startswith("~"):
-            return (f"{short_repr(value)}: private topic names (~) are not supported",
-                    "a topic is shared by components: write its full name, e.g. "
-                    "/driver/cmd")
+        if isinstance(value, str) and value.startswith("~") and not value.startswith("~/"):
+            return (f"{short_repr(value)} is not a valid ROS topic name ('~' must be "
+                    f"followed by '/')", f"write {short_repr('~/' + value[1:].lstrip('/'))}"
+                    " (private to the component) or a full name such as /driver/x")
         if isinstance(value, str) and value.endswith("/"):
             return (f"{short_repr(value)} is not a valid ROS topic name (a trailing '/')",
                     f"write {value.rstrip('/') or '/x'}")

@@ -72,9 +72,10 @@ def test_live_table_and_event_lines_show_data_as_text_cut_with_its_size(capsys) 
         assert MARKUP in text
         assert len(text) < 5000
         display.tick()
-        line = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("[event]")]
+        line = [ln for ln in capsys.readouterr().out.splitlines()
+                if ln.startswith("[event] e fired: ")]
         assert len(line) == 1 and MARKUP in line[0]
-        assert "<cut, 20000003 chars>" in line[0] or "<cut," in line[0]
+        assert "<cut," in line[0]  # the trace may have cut it already: cut again, marked
         assert len(line[0]) < 400
     finally:
         shared.clear()

@@ -70,7 +70,8 @@ PARSED = _parsed_cases()
 def test_most_cases_reach_the_schema_stage() -> None:
     # the files of multi-file cases (folders) are in CASES too; this counts the single ones
     single = [p for p in CASES if p.parent.name in ("cases", "systems")]
-    assert len([p for p, _ in PARSED if p in single]) >= len(single) - 10
+    # (12: the TOML cases refused while parsing, e.g. huge integers and deep keys)
+    assert len([p for p, _ in PARSED if p in single]) >= len(single) - 12
 
 
 @pytest.mark.parametrize(("path", "doc"), PARSED, ids=[p.name for p, _ in PARSED])

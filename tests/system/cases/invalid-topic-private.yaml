@@ -1,6 +1,6 @@
-# case: a private topic name (~x)
-# expect: 7:16 '~x': private topic names (~) are not supported @ topics.mine.name
-#   hint: a topic is shared by components: write i
+# case: a private topic name without '/' (~x; ROS accepts only ~/x)
+# expect: 7:16 '~x' is not a valid ROS topic name ('~' must be followed by '/') @ topics.mine.name
+#   hint: write '~/x' (private to the component)
 version: 1
 name: t
 topics:
