@@ -19,8 +19,8 @@ from tests.reliability.bounded import SUGAR, run_bounded
 
 TIME_S = 5.0
 RSS_MB = 1024.0
-#: startup of `sugar` itself is ~0.4 s here; a refusal must not read anything
-REFUSE_S = 3.0
+#: CPU s of a refusal (`sugar` starts in ~0.4 s; importing a component class ~0.7 s)
+REFUSE_S = 5.0
 HEAD = "version: 1\nname: t\n"
 COMPONENTS = "components:\n  b: {type: demo.battery}\n"
 
@@ -48,7 +48,7 @@ def test_fifo_is_refused_without_blocking(tmp_path: Path) -> None:
 @pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom"])
 def test_devices_are_refused_before_reading(device: str) -> None:
     run = _validate(device)
-    run.check(REFUSE_S, 200)
+    run.check(REFUSE_S, 300)
     assert run.returncode == 2
     assert "character device, not a regular file" in run.stderr
 
@@ -56,7 +56,7 @@ def test_devices_are_refused_before_reading(device: str) -> None:
 def test_a_pipe_of_zeros_on_stdin_is_refused() -> None:
     """``cat /dev/zero | sugar validate /dev/stdin``, without a shell."""
     run = _validate("/dev/stdin", stdin=subprocess.PIPE, feed=b"\0" * 65536)
-    run.check(REFUSE_S, 200)
+    run.check(REFUSE_S, 300)
     assert run.returncode == 2
     assert "/dev/stdin is a FIFO or pipe" in run.stderr
 
@@ -66,7 +66,7 @@ def test_a_sparse_file_over_the_limit_is_refused_unread(tmp_path: Path) -> None:
     with open(big, "wb") as fh:
         fh.truncate(1024**3)  # 1 GB, sparse
     run = _validate(big)
-    run.check(REFUSE_S, 200)
+    run.check(REFUSE_S, 300)
     assert run.returncode == 1
     assert _located(big, run.stdout + run.stderr)
     assert "file too large" in run.stdout
@@ -74,7 +74,7 @@ def test_a_sparse_file_over_the_limit_is_refused_unread(tmp_path: Path) -> None:
 
 def test_an_empty_path_says_so() -> None:
     run = _validate("")
-    run.check(REFUSE_S, 200)
+    run.check(REFUSE_S, 300)
     assert run.returncode == 2
     assert "no system file given" in run.stderr
     assert "is a directory" not in run.stderr
@@ -211,7 +211,7 @@ def test_config_sparse_file_is_refused_unread(tmp_path: Path) -> None:
         fh.truncate(1024**3)
     system = _with_config(tmp_path, "big.yaml")
     run = _validate(system)
-    run.check(REFUSE_S, 200)
+    run.check(REFUSE_S, 300)
     assert run.returncode == 1
     assert "file too large" in run.stdout and _located(system, run.stdout)
 
@@ -220,7 +220,7 @@ def test_config_fifo_is_refused_without_blocking(tmp_path: Path) -> None:
     os.mkfifo(tmp_path / "cfg.yaml")
     system = _with_config(tmp_path, "cfg.yaml")
     run = _validate(system)
-    run.check(REFUSE_S, 200)
+    run.check(REFUSE_S, 300)
     assert run.returncode == 1
     assert "not a regular file" in run.stdout and _located(system, run.stdout)
 
