@@ -28,6 +28,7 @@ VERB_MODULES: tuple[str, ...] = (
     "sugarcoat.cli.test",
     "sugarcoat.cli.observe",
     "sugarcoat.cli.operate",
+    "sugarcoat.cli.ui",
 )
 
 

@@ -297,6 +297,14 @@ def run(
         "--format", "-f", help="--dry-run output: text or json")] = OutputFormat.text,
     show: Annotated[bool, typer.Option(
         "--show-args", help="list the file's arguments (type, default, description)")] = False,
+    ui: Annotated[bool, typer.Option(
+        "--ui", help="serve the web dashboard of this system (see --ui-bind)")] = False,
+    ui_bind: Annotated[str, typer.Option(
+        "--ui-bind", help="the dashboard's HOST:PORT (non-loopback needs a token)",
+        metavar="ADDR")] = "127.0.0.1:8765",
+    ui_token: Annotated[str | None, typer.Option(
+        "--ui-token", help="token the dashboard's commands need (generated beyond "
+                           "loopback)")] = None,
 ) -> None:
     """Bring a system up as managed lifecycle nodes; Ctrl-C ends it cleanly."""
     from sugarcoat.errors import ActivationTimeoutError, SugarcoatError
@@ -328,6 +336,11 @@ def run(
     launcher = built.launcher
     show_live = sys.stdout.isatty() if live is None else live
     display = _Display(launcher, show_live)
+    dash: Any = None
+    if ui:
+        from sugarcoat.cli.ui import start_dashboard
+
+        dash = start_dashboard(ui_bind, ui_token, [model.name])
     try:
         with display:
             result = launcher.bringup(duration=duration, on_tick=display.tick)
@@ -337,6 +350,9 @@ def run(
     except SugarcoatError as exc:
         print_error(f"bring-up failed: {exc.message}", exc.hint)
         exit_with(EXIT_INVALID)
+    finally:
+        if dash is not None:
+            dash.close()
     if result.gave_up:
         print(f"gave up: {', '.join(result.gave_up)}", file=sys.stderr)
         print(f"{model.name}: stopped ({result.reason}); gave up: "

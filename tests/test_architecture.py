@@ -36,6 +36,9 @@ PURE_MODULES = [
     "sugarcoat.control.names",
     "sugarcoat.control.records",
     "sugarcoat.control.lock",
+    "sugarcoat.ui",
+    "sugarcoat.ui.images",
+    "sugarcoat.ui.server",
 ]
 
 
@@ -76,6 +79,7 @@ def _modules(sub: str) -> list[Path]:
         ("launch", ("sugarcoat.system", "sugarcoat.cli", "sugarcoat.demo")),
         ("control", ("sugarcoat.launch", "sugarcoat.system", "sugarcoat.cli", "sugarcoat.demo")),
         ("system", ("sugarcoat.cli", "sugarcoat.demo")),
+        ("ui", ("sugarcoat.launch", "sugarcoat.cli", "sugarcoat.demo")),
     ],
 )
 def test_import_directions(layer: str, forbidden: tuple[str, ...]) -> None:
