@@ -28,11 +28,14 @@ import attrs
 
 __all__ = [
     "ActionOutcome", "TraceRecord", "TraceRecorder", "TraceSink", "TRACE_FILE_ENV", "to_jsonable",
-    "bound_value", "truncate_text", "MAX_VALUE_CHARS", "MAX_VALUE_ITEMS", "MAX_RING_BYTES",
+    "bound_value", "truncate_text", "MAX_VALUE_CHARS", "MAX_LOG_CHARS", "MAX_VALUE_ITEMS",
+    "MAX_RING_BYTES",
 ]
 
 #: characters of a string value (or an action's message) kept in a trace record
 MAX_VALUE_CHARS = 1024
+#: characters of a message the ``log`` action writes (live values can be huge)
+MAX_LOG_CHARS = 4096
 #: items of a sequence/array value kept in a trace record
 MAX_VALUE_ITEMS = 64
 #: values kept per record (``topic.path`` keys)

@@ -120,9 +120,12 @@ class Fragile(BaseComponent):
 
 @define(kw_only=True)
 class HangerConfig(BaseComponentConfig):
-    """``stubborn``: the hung step ignores deactivation, destruction and shutdown."""
+    """``stubborn``: the hung step ignores deactivation, destruction and shutdown;
+    ``block_deactivate``: after ``hang_now()`` the deactivation itself never returns."""
 
     stubborn: bool = field(default=False, metadata={"description": "never return"})
+    block_deactivate: bool = field(default=False,
+                                   metadata={"description": "deactivate never returns"})
 
 
 class Hanger(BaseComponent):
@@ -135,7 +138,7 @@ class Hanger(BaseComponent):
         self._release = threading.Event()
 
     def _execution_step(self) -> None:
-        if self._hang.is_set():
+        if self._hang.is_set() and not self.config.block_deactivate:
             self.get_logger().error("hanger: blocking the executor on purpose")
             if self.config.stubborn:
                 threading.Event().wait()  # forever: only the process's end stops it
@@ -144,6 +147,9 @@ class Hanger(BaseComponent):
                     break
 
     def custom_on_deactivate(self) -> None:
+        if self.config.block_deactivate and self._hang.is_set():
+            self.get_logger().error("hanger: blocking the deactivation on purpose")
+            threading.Event().wait()  # forever
         self._release.set()
 
     @component_action

@@ -226,8 +226,9 @@ def test_configure_from_special_files_is_refused_fast(env: Any, tmp_path: Any) -
 
 
 def test_huge_strings_on_a_watched_topic_are_not_retained(env: Any) -> None:
-    """40 × 20 MB strings on a topic an event watches and a component reads: the trace
-    keeps bounded copies (file lines ≤ 64 KB, a marker with the original size), and once
+    """40 × 20 MB strings on a topic an event watches (and logs) and a component reads: the
+    trace keeps bounded copies (file lines ≤ 64 KB, a marker with the original size), the
+    log action writes at most 4096 characters of it, and once
     they stop the launcher's RSS comes back down to its start plus the latest message per
     reader (was: +840 MB, a 540 MB trace file)."""
     from std_msgs.msg import String
@@ -237,6 +238,7 @@ def test_huge_strings_on_a_watched_topic_are_not_retained(env: Any) -> None:
     run, obs = env
     pid = run.proc.pid
     rss0 = rss_kb(pid)
+    mark = obs.rosout_mark()
     size = 20_000_000
     pub = obs.publisher("/hostile/big", "std_msgs/msg/String", depth=2)
     obs.wait_for(lambda: pub.get_subscription_count() >= 2, 15.0, "2 readers of /hostile/big")
@@ -250,6 +252,9 @@ def test_huge_strings_on_a_watched_topic_are_not_retained(env: Any) -> None:
     lines = run.trace.read_text(encoding="utf-8").splitlines()
     assert max(len(line) for line in lines) < 64 * 1024
     assert run.trace.stat().st_size < 4 * 1024 * 1024, run.trace.stat().st_size
+    obs.wait_for(lambda: obs.logged(f"…[truncated: {size + 12} chars]", mark), 10.0,
+                 "the log action's message, cut")
+    assert max(len(m) for m in obs.rosout[mark:]) < 8192
     budget_kb = 200_000  # DDS histories (depth 2) + the latest message of each reader
     ok = wait_until(lambda: rss_kb(pid) - rss0 < budget_kb, 20.0, 0.5)
     assert ok, f"RSS {rss_kb(pid)} KB, started at {rss0} KB"

@@ -103,3 +103,59 @@ def test_python_api_refuses_nan_and_unbounded_timeouts_and_rates() -> None:
         with pytest.raises(ActionError, match="publish_period"):
             publish_message(topic, 1.0, publish_rate=1.0, publish_period=period)
     assert start("stepper", timeout=5).kwargs["timeout"] == 5.0
+
+
+STUCK_DEACTIVATE = """
+version: 1
+name: stuck_deactivate
+launch: {activation_timeout: 30.0, restart: {policy: never}}
+components:
+  hanger:
+    type: tests.reliability.faulty:Hanger
+    config: {loop_rate: 10.0, block_deactivate: true}
+  victim:
+    type: demo.flaky
+    config: {loop_rate: 5.0, fail_after: 0.0}
+"""
+
+
+@pytest.mark.parametrize("stuck", ["step", "deactivate"])
+def test_two_sigints_end_threads_mode_whatever_a_worker_does(stuck: str,
+                                                               tmp_path: Path) -> None:
+    """threads mode, a thread of the launcher blocked for good in user code (a step that
+    ignores deactivate, destroy and shutdown, or a deactivation that never returns, in a
+    non-daemon worker the interpreter would join at exit): the second SIGINT ends
+    ``sugar run`` within a few seconds (the process exits 3 s after the escalation)."""
+    obs = Observer(["hanger", "victim"], name=f"hostile_stuck_observer_{stuck}")
+    run = None
+    try:
+        if stuck == "step":
+            run = SystemRun("stuck.yaml", "threads", ["hanger", "victim"])
+        else:
+            (tmp_path / "stuck_deactivate.yaml").write_text(STUCK_DEACTIVATE)
+            run = SystemRun(tmp_path / "stuck_deactivate.yaml", "threads",
+                            ["hanger", "victim"])
+        resp = obs.execute_method("hanger", "hang_now", discovery_timeout=15.0)
+        assert resp is not None and resp.success, resp
+        mark = obs.rosout_mark()
+        os.kill(run.proc.pid, signal.SIGINT)
+        if stuck == "deactivate":
+            obs.wait_for(lambda: obs.logged("hanger: blocking the deactivation", mark),
+                         10.0, "the blocked deactivation")
+        else:
+            time.sleep(0.3)  # two distinct signals, as a user's two Ctrl-C
+        t1 = time.monotonic()
+        if run.proc.poll() is None:
+            os.kill(run.proc.pid, signal.SIGINT)
+        try:
+            run.proc.wait(timeout=8.0)
+        except subprocess.TimeoutExpired:
+            pytest.fail("sugar run still alive 8 s after the second SIGINT")
+        assert time.monotonic() - t1 < 8.0
+        assert "Traceback" not in run.final_output(), run.output()[-3000:]
+    finally:
+        try:
+            if run is not None:
+                run.close()
+        finally:
+            obs.close()

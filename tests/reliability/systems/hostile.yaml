@@ -26,4 +26,4 @@ components:
 events:
   big_seen:
     when: big.data contains "x"
-    do: {action: log, msg: "big seen"}
+    do: {action: log, msg: "big seen ${big.data}"}
