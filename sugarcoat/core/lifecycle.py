@@ -10,6 +10,7 @@ changed) and provides the built-in actions ``start``, ``stop`` and ``restart``.
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -157,15 +158,36 @@ class LifecycleActions:
                 self._transition_count += 1
                 transitions.notify_all()
 
+    def _restart_wait(self: Any, wait: float, seen: int) -> bool:
+        """Wait ``wait`` s, still beating (the wait may run in the executor's only thread);
+        True when another transition or :meth:`interrupt_waits` ended it."""
+        rate = float(getattr(getattr(self, "config", None), "heartbeat_rate", 4.0) or 4.0)
+        beat = min(max(1.0 / rate, 0.01), 1.0)
+        end = time.monotonic() + wait
+        while True:
+            left = end - time.monotonic()
+            if left <= 0:
+                return False
+            with self._transitions:
+                if self._transitions.wait_for(lambda: self._transition_count != seen,
+                                              min(beat, left)):
+                    return True
+            status_pub = getattr(self, "_status_pub", None)
+            if status_pub is not None:
+                try:
+                    status_pub.publish()
+                except Exception:  # noqa: BLE001, S110 - a beat is best effort
+                    pass
+
     @component_action
     def restart(self: Any, wait_time: float | None = None) -> bool:
         """Deactivate, wait ``wait_time`` seconds if given, then activate again.
 
         ``wait_time`` is checked first (0..``limits.MAX_WAIT_S``, not NaN): a refused value
         raises :class:`~sugarcoat.limits.LimitError` and changes nothing. The wait holds no
-        lock; any other transition meanwhile (a shutdown, a stop, another restart) or
-        :meth:`interrupt_waits` ends it, and then the component is not activated again
-        (returns False).
+        lock and the status heartbeat goes on; any other transition meanwhile (a shutdown,
+        a stop, another restart) or :meth:`interrupt_waits` ends it, and then the component
+        is not activated again (returns False).
         """
         wait = 0.0 if wait_time is None else check_seconds(
             wait_time, what="restart wait_time", maximum=MAX_WAIT_S, path="wait_time")
@@ -174,11 +196,9 @@ class LifecycleActions:
                 return False
             with self._transitions:
                 seen = self._transition_count
-        if wait > 0:
-            with self._transitions:
-                if self._transitions.wait_for(lambda: self._transition_count != seen, wait):
-                    self.get_logger().info("restart: wait interrupted, not activating")
-                    return False
+        if wait > 0 and self._restart_wait(wait, seen):
+            self.get_logger().info("restart: wait interrupted, not activating")
+            return False
         with self._transition_lock:
             with self._transitions:
                 if self._transition_count != seen:

@@ -159,3 +159,31 @@ def test_two_sigints_end_threads_mode_whatever_a_worker_does(stuck: str,
                 run.close()
         finally:
             obs.close()
+
+
+def test_a_restart_wait_in_processes_mode_is_not_a_hang() -> None:
+    """processes mode: ``restart(wait_time=3)`` over ExecuteMethod runs in the component's
+    only executor thread; it keeps beating, so the supervisor (1 s hang timeout) does not
+    kill it, and it is ACTIVE again afterwards in the same process."""
+    obs = Observer(COMPONENTS, name="hostile_wait_observer")
+    run = None
+    try:
+        run = SystemRun(SYSTEMS / "hostile.yaml", "processes", COMPONENTS)
+        pid = run.pid_of("stepper")
+        assert pid
+        t0 = time.monotonic()
+        resp = obs.execute_method("stepper", "restart", {"wait_time": 3.0}, timeout=15.0,
+                                  discovery_timeout=15.0)
+        assert resp is not None and resp.success, resp
+        assert time.monotonic() - t0 >= 2.9
+        waiting = [s for s in obs.statuses("stepper", t0) if s.lifecycle_state == INACTIVE]
+        assert len(waiting) >= 4, waiting  # it beat while it waited
+        assert run.pid_of("stepper") == pid, run.output()[-3000:]
+        obs.wait_for(lambda: any(s.lifecycle_state == 3 for s in obs.status["stepper"]
+                                 if s.t >= t0 + 2.9), 10.0, "stepper ACTIVE again")
+    finally:
+        try:
+            if run is not None:
+                run.close()
+        finally:
+            obs.close()
