@@ -20,11 +20,12 @@
   the method raised                 False       ``""``             ``action raised``
   ================================  ==========  =================  =========================
 
-* ``<node>/configure_from_file`` (ConfigureFromFile): reload the config from a file. The
-  path must name a regular file of at most :data:`MAX_CONFIG_FILE_BYTES` (checked on the
-  open file, opened non-blocking: a FIFO, a device or a directory is refused without
-  reading); it is read and parsed off the executor thread, and a read that takes longer
-  than :data:`CONFIG_READ_TIMEOUT_S` is answered as failed. One read at a time.
+* ``<node>/configure_from_file`` (ConfigureFromFile): reload the config from a file, with
+  :func:`~sugarcoat.config.load_config_file`'s limits (a regular file of at most 16 MiB,
+  checked on the non-blocking open file: a FIFO, a device or a directory is refused
+  without reading; YAML node/alias limits); it is read and parsed off the executor
+  thread, and a read that takes longer than :data:`CONFIG_READ_TIMEOUT_S` is answered as
+  failed. One read at a time.
 * ``<node>/replace_topic`` (ReplaceTopic): replace an input or output topic.
 """
 
@@ -32,8 +33,6 @@ from __future__ import annotations
 
 import inspect
 import json
-import os
-import stat
 import threading
 from typing import Any
 
@@ -44,53 +43,22 @@ from sugarcoat.errors import ConfigError, SugarcoatError
 
 __all__ = [
     "ComponentServices", "execute_action", "ExecuteReply", "MAX_KWARGS_JSON",
-    "MAX_CONFIG_FILE_BYTES", "CONFIG_READ_TIMEOUT_S", "read_config_bounded",
+    "CONFIG_READ_TIMEOUT_S", "read_config_bounded",
 ]
 
-#: the largest config file ConfigureFromFile reads (as for system files)
-MAX_CONFIG_FILE_BYTES = 16 * 1024 * 1024
 #: seconds a ConfigureFromFile read + parse may take before the peer is answered "failed"
 CONFIG_READ_TIMEOUT_S = 3.0
 
 
-def _check_regular_file(path: str) -> None:
-    """Refuse anything but a regular file of bounded size, without reading it.
-
-    Opened with ``O_NONBLOCK`` (a FIFO without a writer does not block the open) and
-    checked with ``fstat`` on the open file (a symlink swapped after the check is the
-    file that was checked).
-    """
-    if not path or "\x00" in path:
-        raise ConfigError("config file path is empty or has a NUL", path="path", got=path)
-    try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_NOCTTY | os.O_CLOEXEC)
-    except OSError as exc:
-        raise ConfigError(f"cannot read config file: {exc.strerror}", path=path) from None
-    try:
-        st = os.fstat(fd)
-    finally:
-        os.close(fd)
-    if not stat.S_ISREG(st.st_mode):
-        kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO"
-                if stat.S_ISFIFO(st.st_mode) else "a device" if stat.S_ISCHR(st.st_mode)
-                or stat.S_ISBLK(st.st_mode) else "a socket" if stat.S_ISSOCK(st.st_mode)
-                else "not a regular file")
-        raise ConfigError(f"config file is {kind}, not a regular file", path=path,
-                          hint="give the path of a .yaml/.toml/.json file")
-    if st.st_size > MAX_CONFIG_FILE_BYTES:
-        raise ConfigError("config file too large", path=path,
-                          expected=f"at most {MAX_CONFIG_FILE_BYTES} bytes", got=st.st_size)
-
-
 def read_config_bounded(path: str, section: str | None,
                         timeout: float = CONFIG_READ_TIMEOUT_S) -> dict[str, Any]:
-    """:func:`~sugarcoat.config.load_config_file` of a checked regular file, in a worker
-    thread, waited for at most ``timeout`` s.
+    """:func:`~sugarcoat.config.load_config_file` (regular files only, size, YAML node and
+    alias limits: :mod:`sugarcoat.config.files`) in a worker thread, waited for at most
+    ``timeout`` s, so the caller's thread (a component's executor) never blocks longer.
 
     Raises:
         ConfigError: not a regular file, too large, unreadable, invalid, or too slow.
     """
-    _check_regular_file(path)
     box: dict[str, Any] = {}
     done = threading.Event()
 
