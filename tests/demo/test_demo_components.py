@@ -88,8 +88,11 @@ def test_battery_drains_and_recharges(ros_context) -> None:
         assert wait_for(lambda: inbox.last().data < 95.0, 3)
         levels = [m.data for m in inbox.msgs]
         assert levels == sorted(levels, reverse=True)  # draining
+        seen = len(inbox.msgs)
         assert bat.recharge(100.0) and not bat.recharge(150.0)
-        assert wait_for(lambda: inbox.last().data > 97.0, 2)
+        # any level published after the recharge (it drains again at once: under load the
+        # latest one may already be below 97 when this thread looks)
+        assert wait_for(lambda: any(m.data > 97.0 for m in inbox.msgs[seen:]), 2)
         assert bat.set_drain(0.0) and not bat.set_drain(-1.0)
         assert bat.config.drain_per_second == 0.0
 

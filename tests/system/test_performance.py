@@ -1,4 +1,9 @@
-"""Validation scales: 1,000 components and 3,000 events validate in well under a second."""
+"""Validation scales linearly: 1,000 components and 3,000 events cost about four times 250 and 750.
+
+Absolute speed is a benchmark's business (``bench/p5_validate.py``, P5: 1,000 components in
+well under a second); a wall-clock bound here fails on a loaded CI machine, a ratio of two
+sizes measured side by side does not.
+"""
 
 from __future__ import annotations
 
@@ -28,17 +33,25 @@ def big_system(n_comp: int = 1000, n_events: int = 3000) -> str:
     return "\n".join(lines) + "\n"
 
 
-def test_big_system_validates_quickly(tmp_path: Path) -> None:
-    path = tmp_path / "big.yaml"
-    path.write_text(big_system())
-    default_registry().component("demo.battery")  # class import (rclpy) is a fixed cost
-    schema_validator()
-    best = float("inf")
-    for _ in range(2):
+def _best_time(path: Path, rounds: int = 3) -> tuple[float, object]:
+    best, result = float("inf"), None
+    for _ in range(rounds):
         start = time.perf_counter()
         result = validate_file(path)
         best = min(best, time.perf_counter() - start)
+    return best, result
+
+
+def test_big_system_validates_in_linear_time(tmp_path: Path) -> None:
+    small, big = tmp_path / "small.yaml", tmp_path / "big.yaml"
+    small.write_text(big_system(250, 750))
+    big.write_text(big_system())
+    default_registry().component("demo.battery")  # class import (rclpy) is a fixed cost
+    schema_validator()
+    validate_file(small)  # warm caches
+    t_small, _ = _best_time(small)
+    t_big, result = _best_time(big)
     assert result.errors == []
     assert len(result.model.components) == 1000 and len(result.model.events) == 3000
-    # ~0.3 s on this 2-core machine (the `sugar validate` process: ~0.9 s with start-up).
-    assert best < 1.0, f"validation took {best:.2f} s"
+    # 4x the input: linear is ~4x, quadratic would be ~16x; 8x leaves room for noise
+    assert t_big / t_small < 8.0, f"{t_small:.3f} s -> {t_big:.3f} s for 4x the input"
