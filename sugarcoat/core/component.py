@@ -50,6 +50,7 @@ from .parameters import ParameterBridge
 from .run_types import ComponentRunType, RunTypeRunner, TimedRunner, make_runner
 from .services import ComponentServices
 from .status import Status, StatusPublisher
+from .transition_retry import TransitionRetry
 
 __all__ = ["BaseComponent"]
 
@@ -101,6 +102,8 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
     """
 
     default_run_type: ClassVar[ComponentRunType] = ComponentRunType.TIMED
+    #: retries of a configure/activate that raised (core.transition_retry)
+    transition_retries: ClassVar[int] = 3
     _sugarcoat_actions: ClassVar[dict[str, ActionSpec]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
@@ -168,6 +171,7 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
         self._step_lock = threading.RLock()
         self._event_actions: list[tuple[Any, Any]] = []
         self._event_watcher: Any = None
+        self._retry = TransitionRetry(self)
         self.fallbacks = fallbacks  # type: ignore[assignment]
         self._apply_log_level()
         if ros_ready(ctx) and not nodes_deferred():  # the node now, as a LifecycleNode would
@@ -305,18 +309,21 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
     def _transition(self, name: str, steps: Any) -> TransitionCallbackReturn:
         try:
             steps()
-            return _SUCCESS
         except Exception as exc:  # noqa: BLE001 - a failed transition, never a crash
             self.get_logger().error(
                 f"{name} failed: {type(exc).__name__}: {exc}\n{traceback.format_exc()}"
             )
+            if name == "configure":  # keep status and fallbacks: they report and heal it
+                self._teardown_configured(keep_supervision=True)
+            if name in ("configure", "activate"):
+                self._retry.failed(name, exc)
             return _FAILURE
+        if name in ("configure", "activate"):
+            self._retry.succeeded(name)
+        return _SUCCESS
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        ret = self._transition("configure", self._configure)
-        if ret != _SUCCESS:
-            self._teardown_configured()
-        return ret
+        return self._transition("configure", self._configure)
 
     def _configure(self) -> None:
         self._load_config_file()
@@ -381,13 +388,16 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
 
         return self._transition("cleanup", steps)
 
-    def _teardown_configured(self) -> None:
+    def _teardown_configured(self, keep_supervision: bool = False) -> None:
         self._stop_running()
+        self._runtime_services.destroy()
+        self._wiring.destroy()
+        if keep_supervision:  # a failed configure: status and fallbacks keep running
+            return
+        self._retry.close()
         if self._fallback_runner is not None:
             self._fallback_runner.close()
             self._fallback_runner = None
-        self._runtime_services.destroy()
-        self._wiring.destroy()
         if self._status_pub is not None:
             self._status_pub.close()
             self._status_pub = None
