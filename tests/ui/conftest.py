@@ -4,7 +4,9 @@ Hub with the framework's test client over the same running system."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import httpx
@@ -72,3 +74,62 @@ def api(hub: Any) -> Iterator[Any]:
     with TestClient(create_app(hub)) as client:
         assert all_active(client.get)
         yield client
+
+
+# --- the browser (real headless Chromium through Playwright) -----------------------------
+CHROMIUM = os.environ.get("SUGAR_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync"]
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: Any) -> Iterator[None]:
+    """Keep each phase's report on the item (``rep_call``), for screenshots on failure."""
+    outcome = yield
+    rep = outcome.get_result()
+    setattr(item, f"rep_{rep.when}", rep)
+
+
+@pytest.fixture(scope="session")
+def browser() -> Iterator[Any]:
+    """Chromium, headless. Missing: a skip on a developer's machine, a failure in CI."""
+    reason = None
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        reason = "playwright is not installed (make setup installs it)"
+    if reason is None and not Path(CHROMIUM).exists():
+        reason = f"no Chromium at {CHROMIUM} (apt install chromium; .ci/run does)"
+    if reason is not None:
+        if os.environ.get("CI"):
+            pytest.fail(f"browser tests cannot run in CI: {reason}")
+        pytest.skip(reason)
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+@pytest.fixture
+def page(browser: Any, ui_run: UiRun, request: pytest.FixtureRequest,
+         tmp_path: Path) -> Iterator[Any]:
+    """A fresh page on the dashboard of ``sugar run --ui``; a screenshot on failure."""
+    context = browser.new_context(viewport={"width": 1400, "height": 1000})
+    pg = context.new_page()
+    errors: list[str] = []
+    pg.on("pageerror", lambda exc: errors.append(str(exc)))
+    pg.goto(ui_run.url)
+    pg.locator("#conn.on").wait_for(timeout=15000)
+    try:
+        yield pg
+        assert errors == [], f"JavaScript errors on the page: {errors}"
+    finally:
+        rep = getattr(request.node, "rep_call", None)
+        if rep is not None and rep.failed:
+            shot = tmp_path / "failure.png"
+            pg.screenshot(path=str(shot), full_page=True)
+            print(f"screenshot: {shot}")
+        context.close()

@@ -184,3 +184,45 @@ def test_sugar_run_ui_serves_the_same_api(ui_run: Any) -> None:
         assert http.get("/").status_code == 200
         assert "app.js" in http.get("/").text
         assert http.get("/static/app.js").status_code == 200
+
+
+def test_sugar_ui_beyond_loopback_prints_a_token_that_commands_need(
+        ui_run: Any, tmp_path: Any) -> None:
+    import re
+    import signal
+    import subprocess
+
+    import httpx
+
+    from tests.ui.harness import SUGAR
+
+    log = tmp_path / "sugar-ui.log"
+    with open(log, "wb") as out:
+        proc = subprocess.Popen([SUGAR, "ui", "--bind", "0.0.0.0:0"],  # noqa: S603
+                                stdout=out, stderr=subprocess.STDOUT)
+    try:
+        def printed() -> Any:
+            text = log.read_text()
+            return re.search(r"dashboard: http://0\.0\.0\.0:(\d+)/#token=(\S+)", text) \
+                and re.search(r"commands need the token (\S+) \(generated", text)
+
+        assert wait_until(lambda: printed() or proc.poll() is not None, 30.0, 0.05)
+        text = log.read_text()
+        assert proc.poll() is None, text
+        port, token = re.search(r"0\.0\.0\.0:(\d+)/#token=(\S+)", text).groups()
+        assert f"the token {token} (generated" in text
+        with httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=40.0) as http:
+            assert all_active(http.get)
+            url = "/api/systems/ui_demo/components/battery/actions/recharge"
+            assert http.post(url, json={"args": {"level": 47}}).status_code == 403
+            ok = http.post(url, json={"args": {"level": 47}},
+                           headers={"Authorization": f"Bearer {token}"})
+            assert ok.status_code == 200 and ok.json()["ok"], ok.text
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            code = proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            code = proc.wait(timeout=10)
+    assert code == 0, log.read_text()

@@ -6,6 +6,7 @@
     token: new URLSearchParams(location.hash.slice(1)).get("token") ||
            sessionStorage.getItem("sugar-token") || "",
     states: {}, firings: {}, info: {}, topics: {}, current: null, allowed: false,
+    results: {},
   };
   if (S.token) sessionStorage.setItem("sugar-token", S.token);
   const $ = (sel, root) => (root || document).querySelector(sel);
@@ -122,18 +123,21 @@
         el("td", {class: "phase", text: c.phase}),
         el("td", {}, ...["start", "stop", "restart"].map((v) => el("button", {
           class: "cmd", text: v, "data-cmd": v, "data-component": c.name,
-          onclick: (e) => lifecycle(e.target, c.name, v)}))));
+          onclick: (e) => lifecycle(e.target, c.name, v)})),
+          el("span", {class: "cmd-result", "data-cmd-result": c.name,
+            text: S.results[name + " " + c.name] || ""})));
       body.append(row);
     }
     for (const b of document.querySelectorAll("button.cmd, button.act, button.set"))
-      b.disabled = !S.allowed || b.dataset.busy === "1";
+      b.disabled = !S.allowed;
     colourGraph();
   }
   async function lifecycle(btn, comp, verb) {
-    btn.dataset.busy = "1"; btn.disabled = true;
+    const key = S.current + " " + comp;
+    S.results[key] = verb + " …"; renderComponents();
     const r = await api("POST", `/api/systems/${enc(S.current)}/components/${enc(comp)}/${verb}`);
-    btn.dataset.busy = ""; btn.disabled = !S.allowed;
-    if (!r.ok) alert(`${verb} ${comp}: ${r.error}`);
+    S.results[key] = r.ok ? `${verb} → ${r.result && r.result.state}` : `${verb}: ${r.error}`;
+    renderComponents();
   }
 
   // --- config and actions ----------------------------------------------------------
@@ -145,7 +149,8 @@
         el("h3", {text: `${name} `}, el("small", {class: "muted", text: c.type})));
       if (c.error) part.append(el("p", {class: "refusal", text: c.error}));
       for (const f of c.config) {
-        const input = el("input", {value: JSON.stringify(f.value), "data-field":
+        const shown = typeof f.value === "string" ? f.value : JSON.stringify(f.value);
+        const input = el("input", {value: shown, "data-field":
           `${name}.${f.name}`, title: f.description || f.type});
         const note = el("span", {class: "refusal", "data-refusal": `${name}.${f.name}`});
         const set = async () => {
@@ -203,14 +208,15 @@
   function renderEvents() {
     const list = $("#events"), name = S.current;
     list.replaceChildren(...(S.firings[name] || []).slice().reverse().map(firingItem));
+    $("#no-firing").hidden = list.children.length > 0;
     const trig = $("#triggers");
-    trig.replaceChildren();
+    trig.replaceChildren(el("span", {id: "trigger-result", class: "result"}));
     const first = Object.values(S.states[name] || {})[0];
     for (const ev of (first && first.events) || [])
       trig.append(el("button", {class: "cmd", text: "trigger " + ev, "data-trigger": ev,
         onclick: async () => {
           const r = await api("POST", `/api/systems/${enc(name)}/events/${enc(ev)}/trigger`);
-          if (!r.ok) alert(`trigger ${ev}: ${r.error}`);
+          $("#trigger-result").textContent = r.ok ? `${ev} triggered` : `${ev}: ${r.error}`;
         }}));
     renderComponents();
   }
@@ -219,6 +225,7 @@
     list.push(f);
     if (list.length > 200) list.shift();
     if (system === S.current) {
+      $("#no-firing").hidden = true;
       $("#events").prepend(firingItem(f));
       const items = $("#events").children;
       while (items.length > 200) items[items.length - 1].remove();
@@ -249,7 +256,8 @@
         el("div", {class: "name", text: t.topic}),
         el("div", {class: "type", text: t.type}));
       if (t.kind === "number") card.append(el("canvas"));
-      if (t.kind === "image") card.append(el("img", {alt: t.topic, "data-topic": t.topic}));
+      if (t.kind === "image") card.append(el("img", {alt: t.topic, "data-topic": t.topic,
+        hidden: ""}));
       card.append(el("div", {class: "val"}));
       $("#topics").append(card);
     }
@@ -266,7 +274,8 @@
         img.dataset.loading = "1";
         const next = `/api/systems/${enc(t.system)}/topics/image?name=${enc(t.topic)}`
           + `&seq=${t.image_seq}`;
-        img.onload = img.onerror = () => { img.dataset.loading = ""; };
+        img.onload = () => { img.dataset.loading = ""; img.hidden = false; };
+        img.onerror = () => { img.dataset.loading = ""; };
         img.dataset.seq = String(t.image_seq);
         img.src = next;
       }

@@ -1,0 +1,99 @@
+"""The page in a real headless Chromium (Playwright), on ``sugar run ... --ui``.
+
+Marked ``browser``: without Chromium they skip on a developer's machine and fail in CI.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import pytest
+
+from sugarcoat.testing import wait_until
+
+pytestmark = [pytest.mark.ros, pytest.mark.browser, pytest.mark.timeout(240),
+              pytest.mark.xdist_group("ui")]
+
+
+def _row(page: Any, name: str) -> Any:
+    return page.locator(f'#components tr[data-component="{name}"]')
+
+
+def test_page_shows_every_component_with_its_live_state(page: Any) -> None:
+    for name in ("battery", "driver"):
+        row = _row(page, name)
+        row.locator(".state", has_text="active").wait_for(timeout=10000)
+        assert row.locator(".health").inner_text() == "healthy"
+        assert row.locator(".phase").inner_text() == "running"
+    import shutil
+
+    if shutil.which("dot"):  # the graph, coloured by state
+        node = page.locator('#graph g.node[data-state="active"]')
+        node.first.wait_for(timeout=10000)
+        assert node.count() == 2
+    page.locator('#topics .topic[data-topic="/ui_demo/battery"] canvas').wait_for()
+
+
+def test_a_firing_appears_within_2_s_of_its_message(page: Any, peer: Any) -> None:
+    peer.wait_monitor_matched()
+    peer.send_alarm(0.0)  # the condition sees a low value first (on_change)
+    sent = peer.send_alarm(7.25)
+    item = page.locator('#events li.firing[data-event="alarm_high"]', has_text="7.25")
+    item.first.wait_for(timeout=10000)
+    latency = time.monotonic() - sent
+    assert latency < 2.0, f"the firing showed after {latency:.2f} s"
+    assert "log ✓" in item.first.inner_text()
+    peer.send_alarm(0.0)
+    page.reload()  # a page opened later shows the recent firings at once (history)
+    page.locator('#events li.firing[data-event="alarm_high"]', has_text="7.25").first \
+        .wait_for(timeout=5000)
+
+
+def test_stop_start_and_restart_buttons(page: Any) -> None:
+    row = _row(page, "driver")
+    row.locator(".state", has_text="active").wait_for(timeout=10000)
+    row.locator('button[data-cmd="stop"]').click()
+    _row(page, "driver").locator(".state", has_text="inactive").wait_for(timeout=15000)
+    _row(page, "driver").locator('button[data-cmd="start"]').click()
+    _row(page, "driver").locator(".state", has_text="active").wait_for(timeout=15000)
+    _row(page, "driver").locator('button[data-cmd="restart"]').click()
+    _row(page, "driver").locator(".cmd-result", has_text="restart → active") \
+        .wait_for(timeout=40000)
+    assert _row(page, "driver").locator(".state").inner_text() == "active"
+
+
+def test_editing_a_config_field_sets_the_parameter_and_shows_refusals(
+        page: Any, peer: Any) -> None:
+    field = page.locator('input[data-field="driver.speed"]')
+    note = page.locator('[data-refusal="driver.speed"]')
+    field.fill("0.9")
+    page.locator('button[data-set="driver.speed"]').click()
+    note.filter(has_text="set").wait_for(timeout=15000)
+    assert wait_until(lambda: peer.parameter("driver", "speed") == pytest.approx(0.9), 10.0)
+    field.fill("-1")
+    field.press("Enter")
+    note.filter(has_text="in_range").wait_for(timeout=15000)
+    assert "refused" in note.inner_text()
+    assert peer.parameter("driver", "speed") == pytest.approx(0.9)
+    field.fill("0.3")
+    page.locator('button[data-set="driver.speed"]').click()
+    note.filter(has_text="set").wait_for(timeout=15000)
+
+
+def test_an_action_button_shows_its_result(page: Any) -> None:
+    action = page.locator('.action:has(button[data-action="battery.recharge"])')
+    action.locator('input[data-param="level"]').fill("46")
+    action.locator("button").click()
+    page.locator('[data-result="battery.recharge"]', has_text="→ true").wait_for(timeout=15000)
+
+
+def test_a_topic_carrying_an_image_shows_a_picture(page: Any, peer: Any) -> None:
+    img = page.locator('#topics img[data-topic="/ui_demo/camera"]')
+
+    def shown() -> bool:
+        peer.send_image(8, 6)
+        return img.count() > 0 and img.evaluate("i => i.complete && i.naturalWidth") == 8
+
+    assert wait_until(shown, 20.0, 0.3), "no picture of the camera topic"
+    assert img.evaluate("i => i.naturalHeight") == 6
