@@ -220,8 +220,12 @@ def _parse_toml(text: str, file: str) -> tuple[Document | None, list[Diagnostic]
     # The scanner runs first (linear, and it stops at MAX_DEPTH levels of keys, tables or
     # arrays), so a deep document is refused before tomllib builds it.
     try:
-        locs, key_locs, _dups = scan_toml(text, max_depth=MAX_DEPTH)
+        locs, key_locs, _dups = scan_toml(text, max_depth=MAX_DEPTH, max_values=MAX_NODES)
     except TomlTooDeep as exc:
+        if exc.what == "big":
+            return None, [_diag(file, f"more than {MAX_NODES} values and tables (the limit "
+                                      f"of a file)", exc.loc.line, exc.loc.col,
+                                "split the system, or shorten its lists")]
         return None, [_diag(file, f"nesting deeper than {MAX_DEPTH} levels (keys, tables "
                                   f"or arrays)", exc.loc.line, exc.loc.col,
                             "flatten the structure")]
@@ -267,7 +271,7 @@ def _toml_datetimes(doc: Document) -> list[Diagnostic]:
 
 def _toml_error(text: str, file: str, message: str) -> Diagnostic:
     try:
-        _locs, _keys, dups = scan_toml(text, max_depth=MAX_DEPTH)
+        _locs, _keys, dups = scan_toml(text, max_depth=MAX_DEPTH, max_values=MAX_NODES)
     except Exception:  # noqa: BLE001 - the scanner is best effort on broken text
         dups = []
     if dups:

@@ -39,17 +39,20 @@ class _Stop(Exception):
 
 
 class TomlTooDeep(Exception):
-    """Keys, tables or arrays nest deeper than the scanner's ``max_depth``; ``loc`` is
-    where."""
+    """Keys, tables or arrays nest deeper than the scanner's ``max_depth``, or the document
+    has more than ``max_values`` values; ``loc`` is where, ``what`` says which."""
 
-    def __init__(self, loc: Loc) -> None:
-        super().__init__(f"too deep at {loc.line}:{loc.col}")
+    def __init__(self, loc: Loc, what: str = "deep") -> None:
+        super().__init__(f"too {what} at {loc.line}:{loc.col}")
         self.loc = loc
+        self.what = what
 
 
 class _Scanner:
-    def __init__(self, text: str, max_depth: int | None = None) -> None:
+    def __init__(self, text: str, max_depth: int | None = None,
+                 max_values: int | None = None) -> None:
         self.max_depth = max_depth
+        self.max_values = max_values
         self.t = text
         self.n = len(text)
         self.i = 0
@@ -88,6 +91,8 @@ class _Scanner:
         """Raise TomlTooDeep past ``max_depth`` (keeps every path short: linear cost)."""
         if self.max_depth is not None and depth > self.max_depth:
             raise TomlTooDeep(pos if isinstance(pos, Loc) else self.at(pos))
+        if self.max_values is not None and len(self.locs) > self.max_values:
+            raise TomlTooDeep(pos if isinstance(pos, Loc) else self.at(pos), "big")
 
     def define(self, path: PathT, loc: Loc) -> None:
         first = self.defined.get(path)
@@ -270,7 +275,7 @@ class _Scanner:
                 self.skip_line()
 
 
-def scan_toml(text: str, max_depth: int | None = None
+def scan_toml(text: str, max_depth: int | None = None, max_values: int | None = None
               ) -> tuple[dict[PathT, Loc], dict[PathT, Loc], list[tuple[PathT, Loc, Loc]]]:
     """Positions of every value of a TOML document, in time linear in its size.
 
@@ -279,13 +284,15 @@ def scan_toml(text: str, max_depth: int | None = None
         max_depth: when given, a key path longer than this (dotted keys, table headers,
             nested arrays and inline tables) raises :class:`TomlTooDeep`: it keeps every
             recorded path short, so the scan stays linear.
+        max_values: when given, more recorded positions than this raises
+            :class:`TomlTooDeep` (``what="big"``).
 
     Returns:
         ``(locs, key_locs, duplicates)``: value positions and key positions by key path,
         and every key defined twice as ``(path, where, first definition)``. On text it
         cannot follow, what was found up to there.
     """
-    scanner = _Scanner(text, max_depth)
+    scanner = _Scanner(text, max_depth, max_values)
     try:
         scanner.run()
     except (_Stop, IndexError, RecursionError):

@@ -108,8 +108,17 @@ def _yaml_list_15mb(tmp_path: Path) -> Path:
     return path
 
 
-@pytest.mark.parametrize("make", [_deep_dotted_toml, _yaml_list_15mb],
-                         ids=["toml-deep-dotted-80kb", "yaml-list-15mb"])
+def _toml_tables_15mb(tmp_path: Path) -> Path:
+    """400,000 tables (a value count limit for TOML too, checked by the position scanner
+    before tomllib builds anything)."""
+    path = tmp_path / "tables15.toml"
+    rows = "".join(f"[x.t{i}.a.b.c.d.e.f.g.h]\nv = {i}\n" for i in range(400_000))
+    path.write_text('version = 1\nname = "t"\n' + rows, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize("make", [_deep_dotted_toml, _yaml_list_15mb, _toml_tables_15mb],
+                         ids=["toml-deep-dotted-80kb", "yaml-list-15mb", "toml-tables-15mb"])
 def test_hostile_sizes_are_refused_early_and_located(tmp_path: Path, make) -> None:
     path = make(tmp_path)
     run = _validate(path)
