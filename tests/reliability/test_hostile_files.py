@@ -286,3 +286,26 @@ def test_trace_into_the_system_file_is_refused(tmp_path: Path) -> None:
     assert run.returncode == 2
     assert "is the system file" in run.stderr
     assert system.read_bytes() == before
+
+
+def test_names_at_the_limits_are_valid_ros_names() -> None:
+    """The longest names a file may give stay valid for ROS, with everything derived."""
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+    from rclpy.validate_namespace import validate_namespace
+    from rclpy.validate_node_name import validate_node_name
+
+    from sugarcoat.system.checks_limits import (
+        MAX_NAME_CHARS,
+        MAX_NAMESPACE_CHARS,
+        MAX_TOPIC_CHARS,
+    )
+
+    ns = "/" + "n" * (MAX_NAMESPACE_CHARS - 1)
+    comp = "c" * MAX_NAME_CHARS
+    validate_namespace(ns)
+    validate_node_name(comp)
+    validate_node_name("s" * MAX_NAME_CHARS + "_monitor_4194304_999")
+    for suffix in ("get_available_transitions", "transition_event", "status",
+                   "configure_from_file", "execute_method"):
+        validate_full_topic_name(f"{ns}/{comp}/{suffix}")
+    validate_full_topic_name(f"{ns}/" + "t" * MAX_TOPIC_CHARS)
