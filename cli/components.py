@@ -39,8 +39,15 @@ def describe_component(info: Any) -> dict[str, Any]:
                for a in sorted(info.actions.values(), key=lambda a: (a.kind == "builtin",
                                                                      a.name))]
     cls = info.cls
+    from sugarcoat.core.ports import declared_ports
+
+    ports = {}
+    for direction in ("inputs", "outputs"):
+        declared = declared_ports(getattr(cls, f"allowed_{direction}", None))
+        ports[direction] = None if declared is None else [p.to_dict() for p in declared]
     return {"type": info.type_name, "class": f"{cls.__module__}:{cls.__qualname__}",
-            "config_class": info.config_class.__name__, "config": fields, "actions": actions}
+            "config_class": info.config_class.__name__, "config": fields, "actions": actions,
+            "ports": ports}
 
 
 def _signature(action: dict[str, Any]) -> str:
@@ -72,6 +79,16 @@ def _print(desc: dict[str, Any]) -> None:
     for a in desc["actions"]:
         actions.add_row(*map(plain, (_signature(a), a["kind"], a["description"])))
     out.print(actions)
+    ports = Table(title="ports", title_justify="left")
+    for col in ("direction", "port", "types", "required", "optional"):
+        ports.add_column(col)
+    for direction, declared in desc["ports"].items():
+        if declared is None:
+            ports.add_row(direction[:-1], "(any)", "any", "", "")
+        for p in declared or []:
+            ports.add_row(*map(plain, (direction[:-1], p["key"], " | ".join(p["types"]),
+                                       str(p["number_required"]), str(p["number_optional"]))))
+    out.print(ports)
     out.print()
 
 

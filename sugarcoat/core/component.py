@@ -47,6 +47,7 @@ from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
 from .node_init import DeferredNode, check_node_name, nodes_deferred, ros_ready
 from .parameters import ParameterBridge
+from .ports import check_ports
 from .run_types import ComponentRunType, RunTypeRunner, TimedRunner, make_runner
 from .services import ComponentServices
 from .status import Status, StatusPublisher
@@ -104,6 +105,9 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
     default_run_type: ClassVar[ComponentRunType] = ComponentRunType.TIMED
     #: retries of a configure/activate that raised (core.transition_retry)
     transition_retries: ClassVar[int] = 3
+    #: port declarations (core.ports.AllowedTopics list or {key: AllowedTopics}); None: any
+    allowed_inputs: ClassVar[Any] = None
+    allowed_outputs: ClassVar[Any] = None
     _sugarcoat_actions: ClassVar[dict[str, ActionSpec]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
@@ -162,6 +166,7 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
             self, inputs or [], outputs or [], callback_group,
             on_input=self._on_input, on_error=self._report_exception,
         )
+        self._check_ports()
         self._params = ParameterBridge(self, lambda: self.config, self._on_config_changed)
         self._runtime_services = ComponentServices(self, callback_group)
         self._status_pub: StatusPublisher | None = None
@@ -180,6 +185,19 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
             except Exception:
                 self._forget_node()
                 raise
+
+    def _check_ports(self) -> None:
+        """The inputs/outputs against the class's port declarations (ComponentError)."""
+        for direction, topics, ports in (("input", self.inputs, self.allowed_inputs),
+                                         ("output", self.outputs, self.allowed_outputs)):
+            names = [t.msg_type.ros_name() for t in topics]
+            for issue in check_ports(ports, names, direction):
+                where = f"{direction}s" + (f"[{issue.index}]" if issue.index is not None else "")
+                raise ComponentError(
+                    f"{self.get_name()}: {issue.message}", path=f"{self.get_name()}.{where}",
+                    expected=issue.expected, got=issue.got,
+                    hint=f"{type(self).__name__} declares its ports in {direction}s",
+                )
 
     def _node_created(self) -> None:
         """The rclpy node exists: make change_state safe, apply the log level."""

@@ -11,6 +11,7 @@ from std_msgs.msg import Float32
 
 from sugarcoat.config import BaseComponentConfig, validators
 from sugarcoat.core.component import BaseComponent
+from sugarcoat.core.ports import AllowedTopics
 from sugarcoat.utils import component_action
 
 from ._common import require_topic
@@ -34,6 +35,8 @@ class BatteryConfig(BaseComponentConfig):
 
 class BatterySimulator(BaseComponent):
     """Publishes a draining battery level (%) on ``outputs[0]`` (Float32)."""
+
+    allowed_outputs = [AllowedTopics("level", ["Float32"], number_required=0, number_optional=1)]
 
     def __init__(
         self,

@@ -166,11 +166,13 @@ class Checker(ActionChecks):
 
     def check_component(self, name: str, comp: dict[str, Any], path: PathT) -> None:
         """References of one component: topics, depends_on, config, fallbacks."""
+        typed: dict[str, list[tuple[PathT, str | None]]] = {"inputs": [], "outputs": []}
         for direction, table in (("inputs", self.subs), ("outputs", self.pubs)):
             for value, sub in _items(comp.get(direction), path + (direction,)):
                 found = self.topic_ref(value, sub)
                 if found:
                     table.setdefault(found[0], []).append(sub)
+                typed[direction].append((sub, found[1][0] if found and found[1] else None))
         deps = comp.get("depends_on")
         for dep, sub in _items(deps if isinstance(deps, list) else None, path + ("depends_on",)):
             if not isinstance(dep, str):
@@ -183,6 +185,9 @@ class Checker(ActionChecks):
         info = self.infos.get(name)
         if info is not None:
             self.check_config(name, comp, info, path)
+            from sugarcoat.system.port_checks import check_component_ports
+
+            check_component_ports(self, info.cls, typed, path)
         # live values in fallbacks read the latest message of the component's own inputs
         inputs = {t for t in _m_list(comp.get("inputs")) if isinstance(t, str)}
         for key in FALLBACK_KEYS:

@@ -12,6 +12,7 @@ from attrs import define, field
 
 from sugarcoat.config import BaseComponentConfig
 from sugarcoat.config.validators import in_range
+from sugarcoat.core.ports import AllowedTopics
 from sugarcoat.utils import component_action, component_fallback, get_action_spec
 
 __all__ = ["FAKE_COMPONENTS", "fake_registry"]
@@ -38,6 +39,8 @@ class BatteryConfig(BaseComponentConfig):
 
 
 class Battery(_Fake):
+    allowed_outputs = [AllowedTopics("level", ["Float32"], number_required=0, number_optional=1)]
+
     def __init__(self, component_name: str, config: BatteryConfig | None = None) -> None:
         self.config = config
 
