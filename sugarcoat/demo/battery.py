@@ -36,7 +36,7 @@ class BatteryConfig(BaseComponentConfig):
 class BatterySimulator(BaseComponent):
     """Publishes a draining battery level (%) on ``outputs[0]`` (Float32)."""
 
-    allowed_outputs = [AllowedTopics("level", ["Float32"], number_required=0, number_optional=1)]
+    allowed_outputs = [AllowedTopics("level", ["Float32"], number_required=0, number_optional=8)]
 
     def __init__(
         self,

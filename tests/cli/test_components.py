@@ -48,7 +48,7 @@ def test_components_list_port_declarations() -> None:
     assert result.exit_code == 0, result.output
     by_type = {c["type"]: c for c in json.loads(result.stdout)}
     assert by_type["demo.battery"]["ports"] == {"inputs": None, "outputs": [
-        {"key": "level", "types": ["Float32"], "number_required": 0, "number_optional": 1}]}
+        {"key": "level", "types": ["Float32"], "number_required": 0, "number_optional": 8}]}
     assert by_type["demo.driver"]["ports"] == {"inputs": None, "outputs": None}
     table = runner.invoke(app, ["components", "demo.battery"]).stdout
     assert "ports" in table and "level" in table and "Float32" in table

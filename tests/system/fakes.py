@@ -39,7 +39,7 @@ class BatteryConfig(BaseComponentConfig):
 
 
 class Battery(_Fake):
-    allowed_outputs = [AllowedTopics("level", ["Float32"], number_required=0, number_optional=1)]
+    allowed_outputs = [AllowedTopics("level", ["Float32"], number_required=0, number_optional=8)]
 
     def __init__(self, component_name: str, config: BatteryConfig | None = None) -> None:
         self.config = config

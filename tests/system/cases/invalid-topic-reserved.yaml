@@ -1,12 +1,11 @@
 # case: topics ROS or Sugarcoat use, given another type
-# expect: 14:30 topic '/rosout' is /rosout, which ROS or Sugarcoat already uses with t @ topics.log.type
+# expect: 13:30 topic '/rosout' is /rosout, which ROS or Sugarcoat already uses with t @ topics.log.type
 #   hint: choose another topic name
-# expect: 15:43 topic '/parameter_events' is /parameter_events, which ROS or Sugarcoat @ topics.params.type
+# expect: 14:43 topic '/parameter_events' is /parameter_events, which ROS or Sugarcoat @ topics.params.type
 #   hint: choose another topic name
-# expect: 16:36 topic 'battery/status' is /x/battery/status, which ROS or Sugarcoat al @ topics.st.type
+# expect: 15:36 topic 'battery/status' is /x/battery/status, which ROS or Sugarcoat al @ topics.st.type
 #   hint: choose another topic name
-# expect: 20:15 output type std_msgs/msg/String is not accepted by the component's ports @ components.battery.outputs[0]
-# expect: 20:28 one output too many of type std_msgs/msg/Float32 @ components.battery.outputs[2]
+# expect: 19:15 output type std_msgs/msg/String is not accepted by the component's ports @ components.battery.outputs[0]
 version: 1
 name: t
 launch: {namespace: /x}
