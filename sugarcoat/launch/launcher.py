@@ -29,6 +29,7 @@ from sugarcoat.launch.memory import HeapTrimmer
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import ComponentInfo, LaunchResult
+from sugarcoat.limits import MAX_WAIT_S, LimitError, check_seconds
 
 __all__ = ["Launcher"]
 
@@ -351,7 +352,16 @@ class Launcher:
         if backend is None or event.component not in (self._graph.names if self._graph else []):
             _log.warning("internal event for unknown component: %r", event)
             return
-        fut = backend.request(event.component, event.kind)
+        wait = (event.payload or {}).get("wait_time") if event.kind == "restart" else None
+        if wait:
+            try:  # the same bound as the component's own restart (a peer may emit it too)
+                wait = check_seconds(wait, what="restart wait_time", maximum=MAX_WAIT_S)
+            except LimitError as exc:
+                _log.error("restart of %s refused: %s", event.component, exc)
+                return
+            fut = backend.request(event.component, event.kind, wait_time=wait)
+        else:
+            fut = backend.request(event.component, event.kind)
         fut.add_done_callback(
             lambda f: f.exception() is None and f.result()
             or _log.error("%s of %s failed", event.kind, event.component)

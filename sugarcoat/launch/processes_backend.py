@@ -244,10 +244,11 @@ class ProcessesBackend:
                     pass
         self.context.try_shutdown()
 
-    def request(self, name: str, kind: str) -> Future[bool]:
+    def request(self, name: str, kind: str, wait_time: float = 0.0) -> Future[bool]:
         """start | stop | restart one component through its lifecycle services.
 
-        ``restart`` is deactivate → activate (the process stays; a crashed process is
+        ``restart`` is deactivate → (``wait_time`` s, ended without activating when the
+        backend stops) → activate (the process stays; a crashed process is
         respawned by the supervisor, not by this). ``start``/``restart`` of a component that
         gave up respawns it with a fresh restart budget.
         """
@@ -270,6 +271,8 @@ class ProcessesBackend:
                 if not self.driver.transition_now(name, "deactivate", t):
                     return False
                 state = "inactive"
+            if kind == "restart" and wait_time > 0 and self._stopping.wait(wait_time):
+                return False
             if state == "unconfigured" and not self.driver.transition_now(name, "configure", t):
                 return False
             ok = state == "active" or self.driver.transition_now(name, "activate", t)

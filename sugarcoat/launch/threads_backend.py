@@ -85,6 +85,7 @@ class ThreadsBackend:
         self.pool = ExecutorPool(executor, context=context, on_error=self._on_error)
         self.extra_nodes: list[Any] = []
         self._closed = False
+        self._stopping = threading.Event()
 
     # --- setup ------------------------------------------------------------------------
     def build(self) -> list[str]:
@@ -157,6 +158,7 @@ class ThreadsBackend:
         return unclean
 
     def _interrupt_waits(self) -> None:
+        self._stopping.set()
         for node in self.nodes.values():
             interrupt = getattr(node, "interrupt_waits", None)
             if callable(interrupt):
@@ -198,8 +200,10 @@ class ThreadsBackend:
         if self._owns_context:
             self.context.try_shutdown()
 
-    def request(self, name: str, kind: str) -> Future[bool]:
-        """start | stop | restart one component (lifecycle transitions)."""
+    def request(self, name: str, kind: str, wait_time: float = 0.0) -> Future[bool]:
+        """start | stop | restart one component (lifecycle transitions); a restart waits
+        ``wait_time`` s between deactivate and activate (ended, without activating, when
+        the backend stops)."""
         def run() -> bool:
             state = self.driver.state(name)
             if kind == "stop":
@@ -208,6 +212,8 @@ class ThreadsBackend:
                 if not self.driver.transition_now(name, "deactivate"):
                     return False
                 state = "inactive"
+            if kind == "restart" and wait_time > 0 and self._stopping.wait(wait_time):
+                return False
             if state == "unconfigured" and not self.driver.transition_now(name, "configure"):
                 return False
             return self.driver.state(name) == "active" or self.driver.transition_now(

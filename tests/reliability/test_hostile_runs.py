@@ -187,3 +187,45 @@ def test_a_restart_wait_in_processes_mode_is_not_a_hang() -> None:
                 run.close()
         finally:
             obs.close()
+
+
+@pytest.mark.parametrize("mode", ["threads", "processes"])
+def test_a_system_file_restart_waits_and_a_long_wait_does_not_delay_shutdown(
+        mode: str) -> None:
+    """``{action: restart, wait_time: 2.0}`` under ``sugar run`` waits 2 s between
+    deactivate and activate (the wait was dropped on the way to the launcher); one SIGINT
+    during a 3000 s wait still ends the run within the usual shutdown time."""
+    from std_msgs.msg import String
+
+    obs = Observer(COMPONENTS, name=f"hostile_filewait_observer_{mode}")
+    run = None
+    try:
+        run = SystemRun(SYSTEMS / "hostile.yaml", mode, COMPONENTS)
+        t0 = time.monotonic()
+        obs.publish("/hostile/big", "std_msgs/msg/String", String(data="restart-wait"),
+                    subscribers=2)
+        obs.wait_for(lambda: any(s.lifecycle_state == INACTIVE for s in obs.status["stepper"]
+                                 if s.t >= t0), 15.0, "stepper INACTIVE")
+        t_off = min(s.t for s in obs.statuses("stepper", t0) if s.lifecycle_state == INACTIVE)
+        obs.wait_for(lambda: any(s.lifecycle_state == 3 for s in obs.status["stepper"]
+                                 if s.t > t_off), 15.0, "stepper ACTIVE again")
+        t_on = min(s.t for s in obs.statuses("stepper", t_off) if s.lifecycle_state == 3)
+        assert t_on - t_off >= 1.8, t_on - t_off
+        t1 = time.monotonic()
+        obs.publish("/hostile/big", "std_msgs/msg/String", String(data="restart-long"))
+        obs.wait_for(lambda: any(s.lifecycle_state == INACTIVE for s in obs.status["stepper"]
+                                 if s.t >= t1), 15.0, "stepper INACTIVE (long wait)")
+        t2 = time.monotonic()
+        os.kill(run.proc.pid, signal.SIGINT)
+        try:
+            run.proc.wait(timeout=15.0)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"sugar run still alive 15 s after SIGINT:\n{run.output()[-3000:]}")
+        assert time.monotonic() - t2 < 15.0
+        assert "Traceback" not in run.final_output(), run.output()[-3000:]
+    finally:
+        try:
+            if run is not None:
+                run.close()
+        finally:
+            obs.close()

@@ -27,3 +27,9 @@ events:
   big_seen:
     when: big.data contains "x"
     do: {action: log, msg: "big seen ${big.data}"}
+  restart_wait:
+    when: big.data == "restart-wait"
+    do: {action: restart, component: stepper, wait_time: 2.0}
+  restart_long:
+    when: big.data == "restart-long"
+    do: {action: restart, component: stepper, wait_time: 3000.0}
