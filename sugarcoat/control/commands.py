@@ -14,8 +14,8 @@ call     COMPONENT.ACTION         run the ``@component_action`` over ExecuteMeth
                                   result is the action's result, as JSON
 set      COMPONENT.FIELD          set the config field's ROS parameter to ``args_json`` (a
                                   JSON value); the component validates it
-trigger  EVENT                    run the event's actions now (Monitor events and, in threads
-                                  mode, events hosted by components)
+trigger  EVENT                    run the event's actions now (Monitor events; events
+                                  hosted by components, in their process in processes mode)
 shutdown (empty)                  stop the whole system (answers first)
 ======== ======================== =========================================================
 """
@@ -252,16 +252,34 @@ class Commands:
         if owner is None:
             return _fail(f"no event {target!r} in system {self.launcher.name!r}"
                          + did_you_mean(target, self.event_names()))
-        nodes = getattr(self.launcher.backend, "nodes", None) or {}
-        node = nodes.get(owner)
-        own = getattr(node, "_event_watcher", None)
-        if own is None:
-            where = "in its own process" if node is None else "while it is not active"
-            return _fail(f"event {target!r} is hosted by component {owner!r}, which runs "
-                         f"it {where}: it cannot be triggered from the launcher")
-        if not own.fire(target):
-            return _fail(f"event {target!r} of {owner!r} is not running")
+        nodes = getattr(self.launcher.backend, "nodes", None)
+        if nodes is None:  # processes mode: the event runs in the component's process
+            return self._trigger_remote(owner, target)
+        own = getattr(nodes.get(owner), "_event_watcher", None)
+        if own is None or not own.fire(target):
+            return _fail(f"event {target!r} is not running in {owner!r} (is the component "
+                         "active?)")
         return CommandResult(True, json.dumps({"event": target, "run_by": owner}))
+
+    def _trigger_remote(self, owner: str, target: str) -> CommandResult:
+        from sugarcoat_interfaces.srv import ControlCommand
+
+        from sugarcoat.control.names import HOSTED_TRIGGER
+        from sugarcoat.errors import SugarcoatError
+
+        ctx = self._context()
+        if ctx is None:
+            return _fail("no Monitor in this launcher: hosted events cannot be triggered")
+        req = ControlCommand.Request()
+        req.target = target
+        try:
+            res = ctx.call_service(ControlCommand, f"{owner}/{HOSTED_TRIGGER}", req,
+                                   CALL_TIMEOUT)
+        except SugarcoatError as exc:
+            return _fail(f"event {target!r} of {owner!r}: {exc.message}")
+        if not res.success:
+            return _fail(res.error_msg or f"event {target!r} of {owner!r} was not fired")
+        return CommandResult(True, res.result_json)
 
 
 class _Row:

@@ -1,9 +1,10 @@
-"""In a component process: publish the firings of its hosted events to the launcher.
+"""In a component process: the control plane's end of the events the component hosts.
 
 The events a component hosts run inside its process (processes mode); their trace records
 reach the launcher's control plane over ``<component>/_sugar_firings`` (``EventFiring``,
 reliable, transient-local depth 50). The trace listener only queues the record; a daemon
-thread converts and publishes it, off the event's worker.
+thread converts and publishes it, off the event's worker. ``<component>/_sugar_trigger``
+(``ControlCommand``, target: the event) fires one of them by hand for ``sugar trigger``.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import collections
 import threading
 from typing import Any
 
-from sugarcoat.control.names import hosted_firings_topic
+from sugarcoat.control.names import HOSTED_TRIGGER, MAX_TARGET, hosted_firings_topic
 from sugarcoat.control.records import fill_firing
 
 __all__ = ["HostedFirings"]
@@ -30,6 +31,7 @@ class HostedFirings:
 
     def __init__(self, node: Any, recorder: Any = None) -> None:
         from sugarcoat_interfaces.msg import EventFiring
+        from sugarcoat_interfaces.srv import ControlCommand
 
         from sugarcoat.control.server import firings_qos
         from sugarcoat.core.trace import TraceRecorder
@@ -40,10 +42,26 @@ class HostedFirings:
         self._queue: collections.deque[Any] = collections.deque()
         self._wake = threading.Event()
         self._stop = threading.Event()
+        self._node = node
+        self._trigger = node.create_service(
+            ControlCommand, f"{node.get_name()}/{HOSTED_TRIGGER}", self._on_trigger)
         self._recorder = recorder or TraceRecorder.shared()
         self._recorder.add_listener(self._on_record)
         self._thread = threading.Thread(target=self._run, name="sugar-firings", daemon=True)
         self._thread.start()
+
+    def _on_trigger(self, req: Any, resp: Any) -> Any:
+        """Fire the hosted event ``req.target`` (queued: never blocks the executor)."""
+        name = req.target[:MAX_TARGET]
+        watcher = getattr(self._node, "_event_watcher", None)
+        resp.success = watcher is not None and watcher.fire(name)
+        if resp.success:
+            resp.result_json = '{"event": %s, "run_by": %s}' % (  # noqa: UP031 - JSON
+                _quote(name), _quote(self._node.get_name()))
+        else:
+            resp.error_msg = (f"event {name!r} is not running in {self._node.get_name()!r}"
+                              " (is the component active?)")
+        return resp
 
     def _on_record(self, record: Any) -> None:
         if len(self._queue) < _QUEUE_MAX:
@@ -62,7 +80,11 @@ class HostedFirings:
                     return
 
     def close(self) -> None:
-        """Stop forwarding (what is queued is published first)."""
+        """Stop forwarding (what is queued is published first) and serving triggers."""
+        try:
+            self._node.destroy_service(self._trigger)
+        except Exception:  # noqa: BLE001,S110 - the node is going away
+            pass
         try:
             self._recorder._listeners.remove(self._on_record)
         except ValueError:
@@ -70,3 +92,10 @@ class HostedFirings:
         self._stop.set()
         self._wake.set()
         self._thread.join(timeout=1.0)
+
+
+def _quote(text: str) -> str:
+    import json
+
+    return json.dumps(text)
+

@@ -11,6 +11,8 @@ Every launcher serves its system under ``/_sugar/<system>/`` (see docs/control-p
 ``/_sugar/<system>/<host>/history``      ``GetFirings``: the last :data:`HISTORY` firings
 ``<component>/_sugar_firings``           ``EventFiring`` from a component process (processes
                                          mode) to its launcher: the events it hosts
+``<component>/_sugar_trigger``           ``ControlCommand`` in a component process: fire one
+                                         of its hosted events by hand (``trigger``)
 =======================================  =====================================================
 
 The leading underscore hides the names from ``ros2 topic list`` (as ROS hides its own).
@@ -32,6 +34,7 @@ __all__ = [
     "MAX_TARGET",
     "MAX_MESSAGE",
     "HOSTED_FIRINGS",
+    "HOSTED_TRIGGER",
     "ros_token",
     "default_host",
     "state_topic",
@@ -57,6 +60,8 @@ MAX_TARGET = 256
 MAX_MESSAGE = 512
 #: the topic (relative to the component's node) its hosted firings are published on
 HOSTED_FIRINGS = "_sugar_firings"
+#: the service (relative to the component's node) that fires one of its hosted events
+HOSTED_TRIGGER = "_sugar_trigger"
 
 _TOKEN_BAD = re.compile(r"[^A-Za-z0-9_]")
 _STATE = re.compile(r"^/_sugar/([A-Za-z_][A-Za-z0-9_]*)/state$")

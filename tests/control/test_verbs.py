@@ -167,6 +167,20 @@ def test_restart_is_seen_active_again(system: RunningSystem) -> None:
     assert ev.exit_code == 1 and "did you mean 'low_battery'" in ev.stderr
 
 
+def test_trigger_an_event_hosted_by_a_component(system: RunningSystem) -> None:
+    def recovered() -> list[Any]:
+        return _json(sugar("events", "control_demo", "--event", "recovered", "--format",
+                           "json", "--last", "0"))
+
+    before = len(recovered())
+    res = sugar("trigger", "control_demo", "recovered")  # hosted by the driver
+    assert res.exit_code == 0, res.stderr
+    assert json.loads(sugar("trigger", "control_demo", "recovered", "--format", "json")
+                      .stdout)["result"]["run_by"] == "driver"
+    assert wait_until(lambda: len(recovered()) >= before + 2, 15), recovered()
+    assert recovered()[-1]["owner"].endswith("driver")
+
+
 def test_a_second_run_is_refused_and_the_first_keeps_running(system: RunningSystem) -> None:
     second = subprocess.run([SUGAR, "run", str(FILE), "--mode", system.mode, "--no-live"],
                             capture_output=True, text=True, timeout=60)
