@@ -98,8 +98,6 @@ def status(
     with client_session() as client:
         name = pick_system(client, system, timeout)
         states = client.state(name, timeout)
-        for st in states.values():
-            st.pop("received", None)
         if not watch:
             _print_status(name, states, fmt)
             return
@@ -114,8 +112,6 @@ def status(
                    for st in states.values() for c in st["components"]]
             if key != last:
                 last = key
-                for st in states.values():
-                    st.pop("received", None)
                 _print_status(name, states, fmt)
             time.sleep(0.25)
 

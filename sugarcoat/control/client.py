@@ -33,13 +33,24 @@ from sugarcoat.control.names import (
 from sugarcoat.control.records import firing_to_dict, state_to_dict
 from sugarcoat.errors import ControlError, NoSuchSystemError
 
-__all__ = ["ControlClient", "REPLY_TIMEOUT"]
+__all__ = ["ControlClient", "REPLY_TIMEOUT", "STALE_AFTER"]
 
 #: seconds a command's reply may take beyond discovery (a restart waits for ACTIVE)
 REPLY_TIMEOUT = 35.0
 _POLL = 0.05
 #: after the first system appeared, ``systems()`` waits this long for more
 _SETTLE = 0.6
+#: a launcher whose state was not heard of for this long is gone (it publishes every 1 s)
+STALE_AFTER = 3.5
+
+
+def _alive(state: dict[str, Any], now: float) -> bool:
+    return state["phase"] != "stopping" and now - state["received"] < STALE_AFTER
+
+
+def _public(hosts: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """Copies without the client's bookkeeping."""
+    return {h: {k: v for k, v in st.items() if k != "received"} for h, st in hosts.items()}
 
 
 class ControlClient:
@@ -128,14 +139,15 @@ class ControlClient:
         deadline = time.monotonic() + timeout
         with self._cond:
             while True:
+                now = time.monotonic()
                 hosts = {h: s for h, s in self._states.get(system, {}).items()
-                         if s["phase"] != "stopping"}
+                         if _alive(s, now)}
                 if hosts and len(hosts) >= self._publishers(system):
-                    return dict(hosts)
+                    return _public(hosts)
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
                     if hosts:
-                        return dict(hosts)
+                        return _public(hosts)
                     raise NoSuchSystemError(
                         f"no running system {system!r} on this ROS domain "
                         f"(ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')}) "
@@ -159,9 +171,9 @@ class ControlClient:
                     self._follow_state(system)
                     last_new = now
             with self._cond:
-                live = {s: {h: st for h, st in hosts.items() if st["phase"] != "stopping"}
+                live = {s: {h: st for h, st in hosts.items() if _alive(st, now)}
                         for s, hosts in self._states.items()}
-                live = {s: h for s, h in live.items() if h}
+                live = {s: _public(h) for s, h in live.items() if h}
                 complete = all(s in live for s in self._subs)
             if self._subs and complete and last_new is not None and now - last_new > _SETTLE:
                 return live

@@ -264,7 +264,10 @@ class Launcher:
 
             hosted = {s.name: s.fqn for s in self._components
                       if isinstance(s, ComponentSpec)} if self._multiprocessing else {}
-            self._control = ControlServer.serve(self, backend, hosted)
+            try:
+                self._control = ControlServer.serve(self, backend, hosted)
+            except ImportError as exc:  # interfaces wheel older than the package
+                _log.warning("control plane not served (%s): run make setup", exc)
 
     def _make_backend(self) -> Any:
         if self._multiprocessing:

@@ -191,13 +191,46 @@ def test_a_second_run_is_refused_and_the_first_keeps_running(system: RunningSyst
     assert all(c["lifecycle_state"] == "active" for c in comps.values()), comps
 
 
-def test_shutdown_ends_sugar_run_with_exit_0_and_no_child_left(system: RunningSystem
-                                                               ) -> None:
-    children = set(system.children)
-    res = sugar("shutdown", "control_demo")
-    assert res.exit_code == 0, res.stderr
-    code = system.proc.wait(timeout=30)
-    assert code == 0, system.output()
+def _follow(tmp: Path, name: str, *args: str) -> tuple[subprocess.Popen[bytes], Path]:
+    out = tmp / f"{name}.out"
+    with open(out, "wb") as fh:
+        proc = subprocess.Popen([SUGAR, *args], stdout=fh, stderr=subprocess.STDOUT)  # noqa: S603
+    return proc, out
+
+
+def test_follow_then_shutdown_ends_sugar_run_with_exit_0_and_no_child_left(
+        system: RunningSystem, tmp_path: Path) -> None:
+    events, events_out = _follow(tmp_path, "events", "events", "control_demo", "--follow",
+                                 "--format", "json", "--last", "1", "--event", "low_battery")
+    logs, logs_out = _follow(tmp_path, "logs", "logs", "control_demo", "--follow")
+    watch, watch_out = _follow(tmp_path, "watch", "status", "control_demo", "--watch")
+    followers = {"events": (events, events_out), "logs": (logs, logs_out),
+                 "watch": (watch, watch_out)}
+    try:
+        # connected: each printed what there was (the last firing, the table)
+        assert wait_until(lambda: events_out.read_text().count("low_battery") >= 1, 20), \
+            events_out.read_text()
+        assert wait_until(lambda: "driver" in watch_out.read_text(), 20)
+        assert sugar("trigger", "control_demo", "low_battery").exit_code == 0
+        assert wait_until(lambda: len(events_out.read_text().splitlines()) >= 2, 15), \
+            events_out.read_text()
+        new = json.loads(events_out.read_text().splitlines()[-1])
+        assert new["event"] == "low_battery" and new["ok"]
+        # (a line published before `logs` matched the node comes from /rosout's history)
+        assert wait_until(lambda: "battery at" in logs_out.read_text(), 15), \
+            logs_out.read_text()
+        children = set(system.children)
+        res = sugar("shutdown", "control_demo")
+        assert res.exit_code == 0, res.stderr
+        code = system.proc.wait(timeout=30)
+        assert code == 0, system.output()
+        for name, (proc, out) in followers.items():  # they end when the system is gone
+            assert proc.wait(timeout=20) == 0, (name, out.read_text())
+    finally:
+        for proc, _out in followers.values():
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait(timeout=10)
     left = [p for p in children if Path(f"/proc/{p}").exists()
             and "Z" not in Path(f"/proc/{p}/stat").read_text().split(")")[1][:3]]
     assert not left, f"children left: {left}"
