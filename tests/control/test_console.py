@@ -30,15 +30,21 @@ def test_log_lines_survive_the_redraws_and_hosted_firings_show(mode: str) -> Non
     worker = threading.Thread(target=run)
     worker.start()
     try:
-        up = wait_until(lambda: sugar("status", "control_demo", "--timeout", "2").exit_code
-                        == 0 and "inactive" not in sugar("status", "control_demo").stdout,
-                        40)
-        assert up, "the system did not come up"
+        def active() -> bool:
+            res = sugar("status", "control_demo", "--format", "json", "--timeout", "2")
+            if res.exit_code != 0:
+                return False
+            comps = [c for h in json.loads(res.stdout)["hosts"].values()
+                     for c in h["components"]]
+            return bool(comps) and all(c["lifecycle_state"] == "active" for c in comps)
+
+        assert wait_until(active, 40), f"the system did not come up: {out}"
         # a Monitor event whose log action prints a line (rcutils, straight to fd 2), then
         # an event hosted by the driver (in its own process in processes mode)
-        assert sugar("trigger", "control_demo", "low_battery").exit_code == 0
-        assert sugar("call", "control_demo", "battery.recharge", "--args",
-                     '{"level": 90.0}').exit_code == 0
+        trig = sugar("trigger", "control_demo", "low_battery")
+        assert trig.exit_code == 0, trig.stderr
+        call = sugar("call", "control_demo", "battery.recharge", "--args", '{"level": 90.0}')
+        assert call.exit_code == 0, call.stderr
         assert wait_until(lambda: [f for f in json.loads(sugar(
             "events", "control_demo", "--format", "json").stdout)
             if f["event"] == "recovered"], 20), "recovered never fired"
