@@ -43,6 +43,7 @@ from sugarcoat.errors import ComponentError, ConfigError
 from sugarcoat.utils import ACTION_ATTR, ActionSpec
 
 from .fallbacks import ComponentFallbacks, FallbackRunner
+from .helpers import ComponentHelpers
 from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
 from .node_init import DeferredNode, check_node_name, nodes_deferred, ros_ready
@@ -81,7 +82,7 @@ def _collect_actions(cls: type) -> dict[str, ActionSpec]:
     return found
 
 
-class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
+class BaseComponent(DeferredNode, ComponentHelpers, LifecycleActions, LifecycleNode):
     """A Sugarcoat component (see the module docstring).
 
     Construction needs no ROS: when ROS is not initialised yet the rclpy node is created
@@ -177,6 +178,7 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
         self._event_actions: list[tuple[Any, Any]] = []
         self._event_watcher: Any = None
         self._retry = TransitionRetry(self)
+        self._init_helpers()
         self.fallbacks = fallbacks  # type: ignore[assignment]
         self._apply_log_level()
         if ros_ready(ctx) and not nodes_deferred():  # the node now, as a LifecycleNode would
@@ -493,6 +495,7 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
         with self._step_lock:
             if self._runner is None:  # stopped while this timer call was waiting
                 return
+            self._run_step_helpers()
             try:
                 self._execution_step()
             except Exception as exc:  # noqa: BLE001 - the fallbacks handle it
@@ -503,6 +506,7 @@ class BaseComponent(DeferredNode, LifecycleActions, LifecycleNode):
             with self._step_lock:
                 if self._runner is not None and self._runner.running:
                     self.triggering_topic = topic_name
+                    self._run_step_helpers()
                     self._execution_step()
 
     def _guarded_service(self, request: Any, response: Any) -> Any:

@@ -43,6 +43,22 @@ def _name_of(component: Any) -> str:
     return str(component.get_name())
 
 
+def _set_log_level(components: Sequence[Any], level: str) -> None:
+    """Set ``log_level`` of every component of a package (validated, all or nothing)."""
+    levels = ("debug", "info", "warn", "error")
+    if level not in levels:
+        raise LaunchError("unknown ros_log_level", path="add_pkg.ros_log_level",
+                          expected="|".join(levels), got=level)
+    for comp in components:
+        if isinstance(comp, ComponentSpec):
+            comp.config = {**comp.config, "log_level": level}
+        elif getattr(comp, "config", None) is not None:
+            comp.config.log_level = level
+            apply = getattr(comp, "_apply_log_level", None)
+            if callable(apply):
+                apply()
+
+
 class Launcher:
     """Brings components up as managed lifecycle nodes, in threads or processes.
 
@@ -132,6 +148,7 @@ class Launcher:
         activate_all_components_on_start: bool = True,
         components_to_activate_on_start: Sequence[Any] | None = None,
         depends_on: Mapping[str, Iterable[str]] | None = None,
+        ros_log_level: str | None = None,
     ) -> None:
         """Add components (live nodes or :class:`ComponentSpec`) and their events.
 
@@ -145,6 +162,8 @@ class Launcher:
                 ``depends_on`` are activated too); the others stay INACTIVE.
             depends_on: ``{component: [components that must be ACTIVE first]}``; merged
                 with a ``depends_on`` attribute of the components, if they have one.
+            ros_log_level: log level of this package's components (``debug|info|warn|
+                error``; upstream's per-package level), set in their configs.
         """
         if self._backend is not None:
             raise LaunchError("add_pkg() after start()")
@@ -155,6 +174,8 @@ class Launcher:
                 got="processes" if multiprocessing else "threads",
             )
         names = [_name_of(c) for c in components]
+        if ros_log_level is not None:
+            _set_log_level(components, ros_log_level)
         if multiprocessing:  # refuse now what a component process could not run
             from sugarcoat.launch.fallback_description import describe_fallbacks
 
