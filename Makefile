@@ -16,6 +16,7 @@ demo: setup
 
 test: setup
 	$(VENV)/bin/ruff check .
+	@mkdir -p build && $(VENV)/bin/sugar test examples/scenarios --format junit -o build/scenarios.junit.xml && echo "example scenarios: passed (build/scenarios.junit.xml)"
 	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q
 
 lint: setup

@@ -31,7 +31,10 @@ from sugarcoat.system.diagnostics import Diagnostic, did_you_mean
 from sugarcoat.system.load import Document, UnreadableFileError, load_document
 from sugarcoat.system.model import SystemFile
 
-__all__ = ["LIFECYCLE_ACTIONS", "LoadedScenario", "load_scenario", "resolve_topic"]
+__all__ = ["LIFECYCLE_ACTIONS", "MAX_MESSAGES", "LoadedScenario", "load_scenario", "resolve_topic"]
+
+MAX_MESSAGES = 1_000_000
+"""Messages the steps of one scenario may publish in all (``every`` repeats)."""
 
 LIFECYCLE_ACTIONS = ("start", "stop", "restart", "reconfigure", "set_param", "set_params")
 """Actions an expectation may name on any component (``driver.restart``)."""
@@ -105,6 +108,16 @@ class _Checker:
         for i, raw in enumerate(data.get("expect") or []):
             sc.expect.append(self.expectation(raw, ("expect", i)))
         end = sc.end_time()
+        total = 0
+        for s in sc.steps:
+            if s.publish is not None and s.publish.every is not None:
+                last = s.publish.until if s.publish.until is not None else end
+                total += int(max(0.0, last - s.at) / s.publish.every) + 1
+                if total > MAX_MESSAGES:
+                    self.error((*s.path, "publish", "every"),
+                               f"more than {MAX_MESSAGES} messages in this scenario",
+                               "publish less often, or for a shorter time")
+                    break
         for s in sc.steps:
             if s.at > end:
                 self.error((*s.path, "at"), f"step at {s.at:g} s is after the end of the "

@@ -130,13 +130,18 @@ class OfflineRun:
             p = step.publish
             topic = self._topic(p.topic)
             msg = topic.msg_type.convert(copy.deepcopy(p.msg))
-            times = [step.at]
+            last = step.at
             if p.every is not None:
                 last = p.until if p.until is not None else end
-                n = int((last - step.at) / p.every + 1e-9)
-                times = [step.at + i * p.every for i in range(n + 1)]
-            for t in times:
-                clock.at(t, lambda m=msg: self._deliver(topic.name, copy.deepcopy(m)))
+            every = p.every or 0.0
+
+            def deliver(k: int = 0) -> None:  # repeats are scheduled one at a time
+                self._deliver(topic.name, copy.deepcopy(msg))
+                nxt = step.at + (k + 1) * every
+                if every and nxt <= last + 1e-9:
+                    clock.at(nxt, lambda: deliver(k + 1))
+
+            clock.at(step.at, deliver)
         elif step.status is not None:
             s = step.status
             fb = self.fallbacks.get(s.component)

@@ -99,3 +99,12 @@ def test_results_name_existing_component_actions(tmp_path: Path) -> None:
     assert "component 'flaky' has no action 'fx' @ results.flaky.fx" in text
     assert "hint: did you mean 'fix'?" in text
     assert "an empty list of results @ results.flaky.restart" in text
+
+
+def test_repeats_are_bounded(tmp_path: Path) -> None:
+    f = tmp_path / "s.yaml"
+    f.write_text(f"system: {EXAMPLES}/systems/battery_patrol.yaml\nduration: 86400\n"
+                 "steps:\n  - {at: 0, publish: {topic: battery, msg: {data: 1.0}, "
+                 "every: 0.001}}\n")
+    text = "\n".join(_diags(f))
+    assert f"{f}:4:64: error: more than 1000000 messages in this scenario" in text
