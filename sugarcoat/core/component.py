@@ -43,7 +43,7 @@ from sugarcoat.errors import ComponentError, ConfigError
 from sugarcoat.utils import ACTION_ATTR, ActionSpec
 
 from .fallbacks import ComponentFallbacks, FallbackRunner
-from .helpers import ComponentHelpers
+from .helpers import ComponentHelpers, TopicProcessors
 from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
 from .node_init import DeferredNode, check_node_name, nodes_deferred, ros_ready
@@ -82,7 +82,8 @@ def _collect_actions(cls: type) -> dict[str, ActionSpec]:
     return found
 
 
-class BaseComponent(DeferredNode, ComponentHelpers, LifecycleActions, LifecycleNode):
+class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleActions,
+                    LifecycleNode):
     """A Sugarcoat component (see the module docstring).
 
     Construction needs no ROS: when ROS is not initialised yet the rclpy node is created
@@ -179,6 +180,7 @@ class BaseComponent(DeferredNode, ComponentHelpers, LifecycleActions, LifecycleN
         self._event_watcher: Any = None
         self._retry = TransitionRetry(self)
         self._init_helpers()
+        self._init_processors()
         self.fallbacks = fallbacks  # type: ignore[assignment]
         self._apply_log_level()
         if ros_ready(ctx) and not nodes_deferred():  # the node now, as a LifecycleNode would
@@ -350,6 +352,7 @@ class BaseComponent(DeferredNode, ComponentHelpers, LifecycleActions, LifecycleN
         self._apply_log_level()
         self._params.declare()
         self._wiring.create()
+        self._apply_processors()
         self._runtime_services.create()
         if self._status_pub is None:
             self._status_pub = StatusPublisher(

@@ -87,3 +87,83 @@ class ComponentHelpers:
         finally:
             if was_active:
                 self.start()
+
+
+class TopicProcessors:
+    """Mixin: upstream's ``add_publisher_preprocessor`` / ``add_callback_postprocessor``.
+
+    A preprocessor ``fn(data) -> data`` runs before an output's data is converted and
+    published; a postprocessor ``fn(output) -> output`` runs on an input's decoded output
+    (``callbacks[name].get_output()``). Registered by topic name, kept across
+    configure/cleanup (applied to the publishers and callbacks each configure makes). In
+    processes mode the callable must be a module-level function of an importable module
+    (it is described as ``module:function``).
+    """
+
+    def _init_processors(self: Any) -> None:
+        self._processors: dict[str, dict[str, list[Callable[[Any], Any]]]] = {
+            "pre": {}, "post": {}}
+        self._applied: set[tuple[int, int]] = set()  # (id(publisher|callback), id(fn))
+
+    def _add_processor(self: Any, kind: str, topic_name: str, fn: Callable[[Any], Any]) -> None:
+        topics = self.outputs if kind == "pre" else self.inputs
+        names = [t.name for t in topics]
+        if topic_name not in names:
+            raise ComponentError(
+                f"{self.get_name()} has no {'output' if kind == 'pre' else 'input'} "
+                f"{topic_name!r}", path=f"{self.get_name()}.{topic_name}", expected=names,
+                got=topic_name)
+        if not callable(fn):
+            raise ComponentError("a topic processor must be callable", got=fn)
+        self._processors[kind].setdefault(topic_name, []).append(fn)
+        self._apply_processor(kind, topic_name, fn)
+
+    def add_publisher_preprocessor(self: Any, topic_name: str,
+                                   fn: Callable[[Any], Any]) -> None:
+        """Transform data published on output ``topic_name`` with ``fn`` first."""
+        self._add_processor("pre", topic_name, fn)
+
+    def add_callback_postprocessor(self: Any, topic_name: str,
+                                   fn: Callable[[Any], Any]) -> None:
+        """Transform the decoded output of input ``topic_name`` with ``fn``."""
+        self._add_processor("post", topic_name, fn)
+
+    def _apply_processor(self: Any, kind: str, topic_name: str, fn: Callable[[Any], Any]) -> None:
+        target = (self.publishers_dict if kind == "pre" else self.callbacks).get(topic_name)
+        if target is None or (id(target), id(fn)) in self._applied:
+            return
+        self._applied.add((id(target), id(fn)))
+        if kind == "pre":
+            target.add_preprocessor(fn)
+        else:
+            target.add_postprocessor(fn)
+
+    def _apply_processors(self: Any) -> None:
+        """After the wiring made new publishers/callbacks (configure)."""
+        for kind, by_topic in self._processors.items():
+            for topic_name, fns in by_topic.items():
+                for fn in fns:
+                    self._apply_processor(kind, topic_name, fn)
+
+    def processors_description(self: Any) -> dict[str, dict[str, list[str]]] | None:
+        """``{"pre"|"post": {topic: ["module:function"]}}`` for a component process.
+
+        Raises:
+            ComponentError: a processor is not an importable module-level function.
+        """
+        out: dict[str, dict[str, list[str]]] = {}
+        for kind, by_topic in self._processors.items():
+            for topic_name, fns in by_topic.items():
+                for fn in fns:
+                    module = getattr(fn, "__module__", None)
+                    qualname = getattr(fn, "__qualname__", "")
+                    if not module or module == "__main__" or "<" in qualname:
+                        raise ComponentError(
+                            f"processor {fn!r} of {self.get_name()}.{topic_name} cannot run "
+                            "in a component process", path=f"{self.get_name()}.{topic_name}",
+                            expected="a module-level function of an importable module",
+                            got=repr(fn), hint="define it in a module (installed or on "
+                            "PYTHONPATH), or use threads mode")
+                    out.setdefault(kind, {}).setdefault(topic_name, []).append(
+                        f"{module}:{qualname}")
+        return out or None

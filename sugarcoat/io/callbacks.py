@@ -38,6 +38,7 @@ class GenericCallback:
         self._count = 0
         self._extra: list[Callable[[Any], Any]] = []
         self._subscription: Any = None
+        self._post: list[Callable[[Any], Any]] = []
 
     # -- receiving ------------------------------------------------------------------------
 
@@ -54,6 +55,14 @@ class GenericCallback:
             except Exception as exc:  # one failing hook must not starve the others
                 self._log_error(f"callback hook {fn!r} on {self.input_topic.name} failed: "
                                 f"{type(exc).__name__}: {exc}")
+
+    def add_postprocessor(self, fn: Callable[[Any], Any]) -> None:
+        """Transform the decoded output with ``fn(output) -> output`` in
+        :meth:`get_output` (in the order added)."""
+        if not callable(fn):
+            raise TypeError(f"a callback postprocessor must be callable, got {fn!r}")
+        with self._lock:
+            self._post.append(fn)
 
     def on_callback_execute(self, fn: Callable[[Any], Any]) -> None:
         """Run ``fn(msg)`` after every message (in the executor thread)."""
@@ -114,7 +123,10 @@ class GenericCallback:
                 self._msg = None
         if msg is None:
             return None
-        return self._get_output(msg, **kwargs)
+        out = self._get_output(msg, **kwargs)
+        for fn in list(self._post):
+            out = fn(out)
+        return out
 
     def _get_output(self, msg: Any, **kwargs: Any) -> Any:
         """Decode one message; subclasses may override."""

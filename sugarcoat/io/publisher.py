@@ -7,6 +7,7 @@ time, and keep the ``frame_id`` given (fixing upstream, which dropped it).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Any
 
 from builtin_interfaces.msg import Time
@@ -52,6 +53,15 @@ class Publisher:
         self._clock: Any = None
         fields = output_topic.ros_msg_type.get_fields_and_field_types()
         self._has_header = fields.get("header") == "std_msgs/Header"
+        self._pre: list[Callable[[Any], Any]] = []
+
+    def add_preprocessor(self, fn: Callable[[Any], Any]) -> None:
+        """Transform the data with ``fn(data) -> data`` before it is converted and published
+        (in the order added; a result ``None`` publishes nothing)."""
+        if not callable(fn):
+            raise TopicError("a publisher preprocessor must be callable", got=fn,
+                             path=self.output_topic.name)
+        self._pre.append(fn)
 
     def set_publisher(self, publisher: Any, clock: Any = None) -> None:
         """Use this rclpy publisher; ``clock`` (a node's clock) stamps messages, else the
@@ -125,6 +135,10 @@ class Publisher:
             raise TopicError(f"publisher for {self.output_topic.name!r} is not set up",
                              path=self.output_topic.name,
                              hint="call set_publisher() or attach(node) first")
+        for fn in self._pre:
+            if data is None:
+                break
+            data = fn(data)
         if data is None:
             return None
         msg = self.to_msg(data, frame_id=frame_id, time_stamp=time_stamp, **kwargs)

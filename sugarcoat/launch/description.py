@@ -59,6 +59,7 @@ class ComponentSpec:
     fallbacks_obj: Any = field(default=None, repr=False, compare=False)
     events: list[dict[str, Any]] = field(default_factory=list)
     import_from: dict[str, Any] | None = None
+    processors: dict[str, dict[str, list[str]]] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (without ``fallbacks_obj``; ``events`` only when any)."""
@@ -77,6 +78,8 @@ class ComponentSpec:
             data["events"] = self.events
         if self.import_from:
             data["import_from"] = self.import_from
+        if self.processors:
+            data["processors"] = self.processors
         return data
 
     def to_json(self) -> str:
@@ -97,7 +100,7 @@ class ComponentSpec:
             raise LaunchError("a component description must be a JSON object", got=data)
         known = {
             "name", "component_type", "config", "inputs", "outputs", "fallbacks",
-            "namespace", "config_file", "kwargs", "events", "import_from",
+            "namespace", "config_file", "kwargs", "events", "import_from", "processors",
         }
         extra = set(data) - known
         if extra:
@@ -168,6 +171,12 @@ class ComponentSpec:
                 if value:
                     kwargs[key] = value
         node = cls(component_name=self.name, **kwargs)
+        if self.processors:
+            try:
+                self._attach_processors(node)
+            except Exception:
+                node.destroy_node()
+                raise
         if self.events:
             try:
                 self._attach_events(node)
@@ -175,6 +184,28 @@ class ComponentSpec:
                 node.destroy_node()
                 raise
         return node
+
+    def _attach_processors(self, node: Any) -> None:
+        """Topic pre/post-processors by ``module:function`` (module-level functions)."""
+        adders = {"pre": "add_publisher_preprocessor", "post": "add_callback_postprocessor"}
+        for kind, by_topic in (self.processors or {}).items():
+            if kind not in adders or not isinstance(by_topic, dict):
+                raise LaunchError(f"unknown processor kind {kind!r}", expected=sorted(adders),
+                                  path=f"components.{self.name}.processors", got=kind)
+            for topic_name, refs in by_topic.items():
+                for ref in refs:
+                    module_name, _, attr = str(ref).partition(":")
+                    try:
+                        obj: Any = importlib.import_module(module_name)
+                        for part in attr.split("."):
+                            obj = getattr(obj, part)
+                    except (ImportError, AttributeError) as exc:
+                        raise LaunchError(
+                            f"cannot import processor {ref!r}: {exc}", got=ref,
+                            path=f"components.{self.name}.processors.{kind}.{topic_name}",
+                            expected="an importable 'module:function'",
+                            hint="install the module or put it on PYTHONPATH") from exc
+                    getattr(node, adders[kind])(topic_name, obj)
 
     def _attach_events(self, node: Any) -> None:
         """Hand the hosted events to the component (its own actions, by name)."""
@@ -272,8 +303,11 @@ def describe_component(component: Any) -> ComponentSpec:
     from sugarcoat.launch.class_import import class_origin
 
     component_type, import_from = class_origin(cls)
+    describe_processors = getattr(component, "processors_description", None)
+    processors = describe_processors() if callable(describe_processors) else None
     return ComponentSpec(
         name=name,
+        processors=processors,
         component_type=component_type,
         import_from=import_from,
         config=config_dict,

@@ -46,3 +46,8 @@ class Talker(BaseComponent):
 
     def _execution_step(self) -> None:
         self.publishers_dict[self.outputs[0].name].publish(self.config.mark)
+
+
+def shout(data: str) -> str:
+    """A publisher preprocessor (module-level: usable in processes mode)."""
+    return data.upper() + "!"
