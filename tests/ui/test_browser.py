@@ -16,14 +16,17 @@ pytestmark = [pytest.mark.ros, pytest.mark.browser, pytest.mark.timeout(240),
               pytest.mark.xdist_group("ui")]
 
 
-def _row(page: Any, name: str) -> Any:
-    return page.locator(f'#components tr[data-component="{name}"]')
+def _row(page: Any, name: str, state: str | None = None) -> Any:
+    """The component's table row (in lifecycle ``state``, when given)."""
+    sel = f'#components tr[data-component="{name}"]'
+    return page.locator(sel + (f'[data-state="{state}"]' if state else ""))
 
 
 def test_page_shows_every_component_with_its_live_state(page: Any) -> None:
     for name in ("battery", "driver"):
-        row = _row(page, name)
-        row.locator(".state", has_text="active").wait_for(timeout=10000)
+        row = _row(page, name, "active")
+        row.wait_for(timeout=10000)
+        assert row.locator(".state").inner_text() == "active"
         assert row.locator(".health").inner_text() == "healthy"
         assert row.locator(".phase").inner_text() == "running"
     import shutil
@@ -51,16 +54,17 @@ def test_a_firing_appears_within_2_s_of_its_message(page: Any, peer: Any) -> Non
 
 
 def test_stop_start_and_restart_buttons(page: Any) -> None:
-    row = _row(page, "driver")
-    row.locator(".state", has_text="active").wait_for(timeout=10000)
-    row.locator('button[data-cmd="stop"]').click()
-    _row(page, "driver").locator(".state", has_text="inactive").wait_for(timeout=15000)
+    _row(page, "driver", "active").wait_for(timeout=10000)
+    _row(page, "driver").locator('button[data-cmd="stop"]').click()
+    _row(page, "driver", "inactive").wait_for(timeout=15000)
+    _row(page, "driver").locator(".cmd-result", has_text="stop → inactive").wait_for()
     _row(page, "driver").locator('button[data-cmd="start"]').click()
-    _row(page, "driver").locator(".state", has_text="active").wait_for(timeout=15000)
+    _row(page, "driver", "active").wait_for(timeout=15000)
+    _row(page, "driver").locator(".cmd-result", has_text="start → active").wait_for()
     _row(page, "driver").locator('button[data-cmd="restart"]').click()
     _row(page, "driver").locator(".cmd-result", has_text="restart → active") \
         .wait_for(timeout=40000)
-    assert _row(page, "driver").locator(".state").inner_text() == "active"
+    _row(page, "driver", "active").wait_for(timeout=10000)
 
 
 def test_editing_a_config_field_sets_the_parameter_and_shows_refusals(
