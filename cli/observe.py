@@ -70,7 +70,14 @@ def ls(fmt: Format = OutputFormat.text, timeout: Timeout = 5.0) -> None:
         table.add_row(*(Text(x) for x in (
             r["system"], ",".join(r["hosts"]), r["mode"],
             f"{r['components_up']}/{r['components']}", uptime(r["start_time"]), r["file"])))
-    console().print(table)
+    _wide(console()).print(table)
+
+
+def _wide(out: Any) -> Any:
+    """Off a terminal (a pipe, a file) tables get 160 columns, not rich's 80."""
+    if not out.is_terminal:
+        out.width = 160
+    return out
 
 
 def _print_status(system: str, states: dict[str, dict[str, Any]], fmt: OutputFormat) -> None:
@@ -79,7 +86,7 @@ def _print_status(system: str, states: dict[str, dict[str, Any]], fmt: OutputFor
               flush=True)
         return
     s = _summary(system, states)
-    out = console()
+    out = _wide(console())
     out.print(Text(f"system {system}: mode {s['mode']}, hosts {', '.join(s['hosts'])}, "
                    f"up {uptime(s['start_time'])}, {s['components_up']}/{s['components']} "
                    f"active" + (f", file {s['file']}" if s["file"] else "")))
