@@ -15,6 +15,7 @@ import attrs
 
 from sugarcoat.errors import ComponentError, ConditionError, ConfigError, SugarcoatError
 from sugarcoat.system.checks_actions import ActionChecks, issue_message, issue_path
+from sugarcoat.system.checks_hosts import check_hosts
 from sugarcoat.system.conditions import (
     Compare,
     ConditionNode,
@@ -159,6 +160,7 @@ class Checker(ActionChecks):
         for name, event in self.events.items():
             if isinstance(event, dict):
                 self.check_event(name, event, ("events", name))
+        check_hosts(self)
         self.check_agreement()
         self.check_reserved()
         self.check_cycles()

@@ -21,6 +21,7 @@ from sugarcoat.system.model import (
     EventSpec,
     FallbackSpec,
     FallbacksSpec,
+    HostSpec,
     LaunchSpec,
     QoSSpec,
     RestartSpec,
@@ -102,7 +103,7 @@ class _Filler:
             config=dict(_d(data.get("config"))), config_file=data.get("config_file"),
             depends_on=list(data.get("depends_on") or []),
             fallbacks=self.fallbacks(data.get("fallbacks"), path + ("fallbacks",), name),
-            run=data.get("run", "timed"), loc=self.doc.loc(path))
+            run=data.get("run", "timed"), host=data.get("host"), loc=self.doc.loc(path))
 
     def event(self, name: str, data: dict[str, Any], path: PathT) -> EventSpec:
         return EventSpec(
@@ -133,6 +134,12 @@ class _Filler:
                         for n, c in data["components"].items()},
             events={n: self.event(n, e, ("events", n))
                     for n, e in _d(data.get("events")).items()},
+            hosts={n: HostSpec(name=n, description=_d(h).get("description", ""),
+                               main=bool(_d(h).get("main", False)),
+                               address=_d(h).get("address"), loc=self.doc.loc(("hosts", n)))
+                   for n, h in _d(data.get("hosts")).items()},
+            on_host_lost=self.do(data["on_host_lost"], ("on_host_lost",), None)
+            if data.get("on_host_lost") is not None else None,
             loc=self.doc.loc(()))
 
 

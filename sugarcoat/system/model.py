@@ -34,6 +34,7 @@ __all__ = [
     "FallbacksSpec",
     "ComponentSpec",
     "EventSpec",
+    "HostSpec",
     "SystemFile",
     "ArgSpec",
     "IncludeSpec",
@@ -274,6 +275,9 @@ class ComponentSpec:
                                           "items": {"type": "string", "pattern": IDENT}})
     fallbacks: FallbacksSpec | None = field("failure recovery", default=None)
     run: str = field("run type", default="timed", schema={"enum": list(RUN_TYPES)})
+    host: str | None = field("the host (a key of `hosts`) whose launcher runs it; required "
+                             "when the file declares hosts", default=None,
+                             schema={"type": "string", "pattern": IDENT})
     name: str = field("the component (ROS node) name", internal=True, default="")
     loc: Loc | None = _loc()
 
@@ -317,6 +321,21 @@ class ArgSpec:
 
 
 @attrs.define(kw_only=True)
+class HostSpec:
+    """A machine that runs a share of the system (``sugar run FILE --host NAME``)."""
+
+    description: str = field("what the machine is (the robot's board, a base station...)",
+                             default="", schema={"type": "string"})
+    main: bool = field("the host that runs the Monitor and every system event (at most one; "
+                       "none: the first host)", default=False, schema={"type": "boolean"})
+    address: str | None = field("its address for ROS_STATIC_PEERS (informative: shown by "
+                                "--dry-run, used by docs/deployment.md)", default=None,
+                                schema={"type": "string", "minLength": 1, "maxLength": 253})
+    name: str = field("the host's name", internal=True, default="")
+    loc: Loc | None = _loc()
+
+
+@attrs.define(kw_only=True)
 class IncludeSpec:
     """Another system file whose topics, components and events join this one."""
 
@@ -343,12 +362,30 @@ class SystemFile:
     launch: LaunchSpec = field("how the system runs", factory=LaunchSpec)
     topics: dict[str, TopicSpec] = field("topic key to topic", factory=dict)
     events: dict[str, EventSpec] = field("event name to event", factory=dict)
+    hosts: dict[str, HostSpec] = field("host name to host: the machines the system is split "
+                                       "over (none: one machine)", factory=dict)
+    on_host_lost: list[ActionSpec] | None = field("actions the main host runs when another "
+                                                  "host goes silent", default=None,
+                                           schema={"$ref": "#/$defs/Do"})
     args: dict[str, ArgSpec] = field("arguments: name to declaration; used as $(var NAME)",
                                      factory=dict, eq=False)
     include: list[IncludeSpec] = field("system files merged into this one", factory=list,
                                        eq=False)
     file: str = field("the file it was read from", internal=True, default="", eq=False)
     loc: Loc | None = _loc()
+
+    @property
+    def main_host(self) -> str | None:
+        """The main host: the one marked ``main``, else the first; ``None`` without hosts."""
+        for name, host in self.hosts.items():
+            if host.main:
+                return name
+        return next(iter(self.hosts), None)
+
+    def host_of(self, component: str) -> str | None:
+        """The host of a component (``None`` without hosts)."""
+        comp = self.components.get(component)
+        return comp.host if comp is not None else None
 
     def all_topics(self) -> list[TopicSpec]:
         """Declared topics, then inline ones (deduplicated by ROS name), in file order."""
