@@ -91,7 +91,7 @@ def rows_of(states: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
 def status_table(states: dict[str, dict[str, Any]], title: str = "components") -> Table:
     """The component table (as ``sugar run``'s live table shows it); no markup."""
     table = Table(title=title, title_justify="left")
-    multi = len(states) > 1
+    multi = len(states) > 1 or len({c.get("host") for c in rows_of(states)}) > 1
     cols = ["component", *(["host"] if multi else []), "state", "health", "restarts", "pid",
             "phase", "heartbeat", "message"]
     for col in cols:

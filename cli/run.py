@@ -92,6 +92,17 @@ def _print_plan(plan: Any, as_json: bool) -> None:
     head.append(f": mode {plan.mode}, namespace {plan.namespace or '/'}, activation timeout "
                 f"{plan.activation_timeout:g} s")
     out.print(head)
+    if plan.hosts:
+        _table(out, "hosts", ("host", "main", "components", "this share"),
+               [(h, "yes" if h == plan.main_host else "-", ", ".join(comps) or "-",
+                 "yes" if h == plan.host or plan.host is None else "-")
+                for h, comps in plan.hosts.items()])
+        if plan.remote_depends_on:
+            out.print(plain("waits for (ACTIVE on another host): " + "; ".join(
+                f"{n} -> {', '.join(d)}" for n, d in plan.remote_depends_on.items())))
+        if not plan.runs_system_events:
+            out.print(plain(f"the Monitor and the system's events run on host "
+                            f"{plan.main_host}"))
     by_name = {c.name: c for c in plan.components}
     where = "own process" if plan.mode == "processes" else "launcher process"
     rows = [(str(i), name, by_name[name].type, ", ".join(by_name[name].depends_on) or "-",
@@ -102,7 +113,9 @@ def _print_plan(plan: Any, as_json: bool) -> None:
     _table(out, "events", ("event", "when", "run by", "actions"),
            [(e.name, e.when, e.owner, ", ".join(e.actions)) for e in plan.events])
     if plan.skipped_events:
-        out.print(plain(f"not started (they act on components left out): "
+        why = "they run on another host, or act on components left out" if plan.hosts \
+            else "they act on components left out"
+        out.print(plain(f"not started ({why}): "
                         f"{', '.join(plan.skipped_events)}"))
 
 
@@ -285,6 +298,9 @@ def run(
     only: Annotated[str | None, typer.Option(
         "--only", help="comma-separated components to start (with their depends_on)",
         metavar="NAMES")] = None,
+    host: Annotated[str | None, typer.Option(
+        "--host", help="start this host's share of a file with hosts:",
+        metavar="NAME")] = None,
     dry_run: Annotated[bool, typer.Option(
         "--dry-run", help="print the resolved plan; start nothing")] = False,
     trace: Annotated[str | None, typer.Option(
@@ -316,9 +332,10 @@ def run(
         show_args([file])
     model = _load(file, assignments or [])
     names = _only_names(only, model)
+    _check_host(model, host)
     try:
         if dry_run:
-            _print_plan(make_plan(model, mode.value if mode else None, names),
+            _print_plan(make_plan(model, mode.value if mode else None, names, host=host),
                         fmt is OutputFormat.json)
             exit_with(EXIT_OK)
         if trace:
@@ -329,7 +346,7 @@ def run(
                 fail(f"cannot write trace file {trace}: {exc.strerror or exc}",
                      code=EXIT_USAGE)
         built = build_launcher(model, mode=mode.value if mode else None, only=names,
-                               trace_file=trace, launcher_kwargs={
+                               host=host, trace_file=trace, launcher_kwargs={
                                    "system_file": os.path.abspath(file), "exclusive": True})
     except SugarcoatError as exc:
         fail(exc.message, exc.hint)
@@ -381,6 +398,17 @@ def _only_names(only: str | None, model: Any) -> list[str] | None:
     hints.append(f"components of the system file: {', '.join(known) or '(none)'}")
     fail(f"--only names unknown component(s): {', '.join(unknown)}", " ".join(hints),
          code=EXIT_USAGE)
+
+
+def _check_host(model: Any, host: str | None) -> None:
+    """``--host`` on a file without hosts, or naming an unknown host: usage error (exit 2)."""
+    from sugarcoat.errors import SugarcoatError
+    from sugarcoat.system.build import check_host
+
+    try:
+        check_host(model, host)
+    except SugarcoatError as exc:
+        fail(exc.message, exc.hint, code=EXIT_USAGE)
 
 
 def register(app: typer.Typer) -> None:

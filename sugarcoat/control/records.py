@@ -98,7 +98,7 @@ def fill_state(msg: Any, component_msg: type, head: dict[str, Any],
     for name, info in components.items():
         row = component_msg()
         row.name = name
-        row.host = str(head.get("host", ""))
+        row.host = str(getattr(info, "host", "") or head.get("host", ""))
         row.lifecycle_state = str(info.lifecycle_state)
         row.health = str(info.health)
         row.health_message = str(getattr(info, "health_message", "") or "")[:MAX_MESSAGE]

@@ -79,6 +79,9 @@ class Launcher:
         exclusive: refuse to start (ControlError, before anything is created) when another
             launcher of the same system and host runs on this ROS domain; else such a
             clash only leaves the control plane unserved, with a warning.
+        share: this host's share of a system split over hosts
+            (:class:`~sugarcoat.launch.hosts.HostShare`): remote ``depends_on``, lifecycle
+            requests to other hosts, host liveness on the main host.
     """
 
     def __init__(
@@ -95,6 +98,7 @@ class Launcher:
         system_file: str = "",
         control: bool = True,
         exclusive: bool = False,
+        share: Any = None,
     ) -> None:
         if activation_timeout is None or activation_timeout <= 0:
             raise LaunchError("activation_timeout must be > 0", expected="> 0",
@@ -113,6 +117,7 @@ class Launcher:
         self.system_file = system_file
         self._control_enabled = control
         self._exclusive = exclusive
+        self._share = share
         self._control: Any = None
         self._run_lock: Any = None
         self._suffix = f"{os.getpid()}_{next(_instances)}"
@@ -235,7 +240,8 @@ class Launcher:
         if not self._components:
             raise LaunchError("nothing to launch: add_pkg() first")
         names = [_name_of(c) for c in self._components]
-        graph = DependencyGraph(names, self._depends_on)
+        graph = self._share.graph(names, self._depends_on) if self._share is not None \
+            else DependencyGraph(names, self._depends_on)
         self._claim_system()  # before anything is created: a second launch is refused here
         self._graph = graph
         from sugarcoat.launch.internal_events import InternalEventQueue
@@ -259,6 +265,8 @@ class Launcher:
             if self._monitor is not None:
                 backend.add_node(self._monitor)
             self._start_control(backend)
+            if self._share is not None:
+                self._share.attach(self, graph, self._queue)
             self._start_consumer()
             if self._multiprocessing:
                 self._prepare_giveup_actions()
@@ -374,6 +382,9 @@ class Launcher:
     def _handle_lifecycle(self, event: Any) -> None:
         backend = self._backend
         if backend is None or event.component not in (self._graph.names if self._graph else []):
+            if self._share is not None and self._share.remote_lifecycle(event.component,
+                                                                         event.kind):
+                return
             _log.warning("internal event for unknown component: %r", event)
             return
         wait = (event.payload or {}).get("wait_time") if event.kind == "restart" else None
@@ -472,6 +483,8 @@ class Launcher:
             return self._result
 
     def _teardown(self) -> list[str]:
+        if self._share is not None:
+            self._share.close()
         control, self._control = self._control, None
         if control is not None:
             control.close()

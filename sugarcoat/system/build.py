@@ -37,6 +37,7 @@ __all__ = [
     "Plan",
     "make_plan",
     "select_components",
+    "check_host",
     "build_launcher",
     "BuiltSystem",
 ]
@@ -79,30 +80,100 @@ class Plan:
     components: list[ComponentPlan]
     events: list[EventPlan]
     skipped_events: list[str]
+    host: str | None = None
+    """The host whose share this is (``None``: a file without hosts)."""
+    main_host: str | None = None
+    """The host that runs the Monitor and the system's events."""
+    hosts: dict[str, list[str]] = attrs.field(factory=dict)
+    """Every host of the file and its components (file order)."""
+    remote_depends_on: dict[str, list[str]] = attrs.field(factory=dict)
+    """Component of this share → its dependencies that another host runs (waited for)."""
+    runs_system_events: bool = True
+    """Whether this share runs the Monitor's events (one share of a split system does)."""
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-friendly view."""
         return attrs.asdict(self)
 
 
-def select_components(model: SystemFile, only: Iterable[str] | None) -> list[str]:
-    """The components to start: ``only`` and everything they depend on, in file order.
+def check_host(model: SystemFile, host: str | None) -> None:
+    """Refuse ``--host`` on a file without hosts, or naming a host the file does not declare.
 
     Raises:
-        SystemFileError: a name in ``only`` is not a component.
+        SystemFileError: with a did-you-mean hint.
     """
+    if host is None:
+        return
+    from sugarcoat.system.diagnostics import did_you_mean
+
+    if not model.hosts:
+        raise SystemFileError(f"--host {host}: the system file declares no hosts",
+                              got=host, hint="declare 'hosts:' and a 'host:' on each "
+                              "component, or run without --host")
+    if host not in model.hosts:
+        raise SystemFileError(f"--host names unknown host '{host}'", expected=list(model.hosts),
+                              got=host, hint=did_you_mean(host, list(model.hosts)) or
+                              "hosts of the system file: " + ", ".join(model.hosts))
+
+
+def select_components(model: SystemFile, only: Iterable[str] | None,
+                      host: str | None = None) -> list[str]:
+    """The components to start, in file order: ``only`` (default: all; with ``host``: that
+    host's) and everything they depend on that runs on the same host.
+
+    A dependency on another host is never started here: the share waits for it (see
+    :attr:`Plan.remote_depends_on`).
+
+    Raises:
+        SystemFileError: a name in ``only`` is not a component, or ``host`` is unknown.
+    """
+    check_host(model, host)
     names = list(model.components)
+    local = [n for n in names if model.hosts == {} or host is None or
+             model.components[n].host == host]
+    wanted = local
+    if only:
+        wanted = [n.strip() for n in only if n.strip()]
+        unknown = [n for n in wanted if n not in model.components]
+        if unknown:
+            raise SystemFileError(
+                f"--only names unknown components: {', '.join(unknown)}",
+                expected=names, got=unknown, hint="use component names of the system file",
+            )
+        if host is not None:
+            elsewhere = [n for n in wanted if n not in local]
+            if elsewhere:
+                raise SystemFileError(
+                    f"--only names components of another host: {', '.join(elsewhere)}",
+                    got=elsewhere, hint=f"host '{host}' runs: {', '.join(local)}")
+    if model.hosts and host is not None:
+        # dependencies are dragged along only on their own host
+        keep: set[str] = set()
+        todo = list(wanted)
+        while todo:
+            n = todo.pop()
+            if n in keep:
+                continue
+            keep.add(n)
+            todo.extend(d for d in model.components[n].depends_on
+                        if model.components[d].host == model.components[n].host)
+        return [n for n in names if n in keep]
     if not only:
         return names
-    wanted = [n.strip() for n in only if n.strip()]
-    unknown = [n for n in wanted if n not in model.components]
-    if unknown:
-        raise SystemFileError(
-            f"--only names unknown components: {', '.join(unknown)}",
-            expected=names, got=unknown, hint="use component names of the system file",
-        )
     keep = _graph(model, names).closure(wanted)
     return [n for n in names if n in keep]
+
+
+def _runs_system_events(model: SystemFile, names: list[str], host: str | None,
+                        only: Iterable[str] | None) -> bool:
+    """Whether this share runs the Monitor's events: the whole system does; a share of a
+    split file does on the main host; a ``--only`` part of a file without hosts does when
+    it starts the file's first component (so that each event runs once in the system)."""
+    if model.hosts and host is not None:
+        return host == model.main_host
+    if not only:
+        return True
+    return next(iter(model.components)) in names
 
 
 def _graph(model: SystemFile, names: list[str]) -> Any:
@@ -135,25 +206,32 @@ def _topic_label(t: TopicSpec) -> str:
 
 
 def make_plan(model: SystemFile, mode: str | None = None,
-              only: Iterable[str] | None = None) -> Plan:
+              only: Iterable[str] | None = None, host: str | None = None) -> Plan:
     """Resolve the run plan of ``model`` (no ROS).
 
     Args:
         model: a validated system.
         mode: ``threads`` | ``processes``; default the file's ``launch.mode``.
-        only: start only these components (and their dependencies).
+        only: start only these components (and their dependencies on the same host).
+        host: start this host's share of a split system (``None``: every component).
     """
-    names = select_components(model, only)
+    names = select_components(model, only, host)
     kept = set(names)
+    system_events = _runs_system_events(model, names, host, only)
+    # with hosts, the main host's Monitor reaches components of every host over DDS
+    reachable = set(model.components) if host is not None and system_events else kept
     events: list[EventPlan] = []
     skipped: list[str] = []
     hosted: dict[str, list[str]] = {n: [] for n in names}
     for ev_name, ev in model.events.items():
         touched = set().union(*(_action_components(a) for a in ev.do)) if ev.do else set()
-        if not touched <= kept:
+        owner = event_owner(ev)
+        if owner == MONITOR and (not system_events or not touched <= reachable):
             skipped.append(ev_name)
             continue
-        owner = event_owner(ev)
+        if owner != MONITOR and owner not in kept:
+            skipped.append(ev_name)
+            continue
         if owner != MONITOR:
             hosted[owner].append(ev_name)
         events.append(EventPlan(
@@ -168,10 +246,17 @@ def make_plan(model: SystemFile, mode: str | None = None,
             hosted_events=hosted[n])
         for n in names
     ]
+    remote = {n: [d for d in model.components[n].depends_on if d not in kept]
+              for n in names} if host is not None else {}
     return Plan(
         system=model.name, mode=mode or model.launch.mode, namespace=model.launch.namespace,
         activation_timeout=model.launch.activation_timeout, waves=_waves(model, names),
-        components=components, events=events, skipped_events=skipped)
+        components=components, events=events, skipped_events=skipped, host=host,
+        main_host=model.main_host,
+        hosts={h: [n for n, c in model.components.items() if c.host == h]
+               for h in model.hosts},
+        remote_depends_on={n: d for n, d in remote.items() if d},
+        runs_system_events=system_events)
 
 
 # --------------------------------------------------------------------------- runtime
@@ -306,7 +391,8 @@ def _trace_to(path: str) -> None:
 
 def build_launcher(model: SystemFile, *, mode: str | None = None,
                    only: Iterable[str] | None = None, trace_file: str | None = None,
-                   launcher_kwargs: Mapping[str, Any] | None = None) -> BuiltSystem:
+                   launcher_kwargs: Mapping[str, Any] | None = None,
+                   host: str | None = None) -> BuiltSystem:
     """Build the Launcher of ``model`` (imports rclpy and the runtime).
 
     Args:
@@ -314,6 +400,7 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
         mode: ``threads`` | ``processes``; default the file's ``launch.mode``.
         only: start only these components (and their dependencies).
         trace_file: JSON-lines file of event firings.
+        host: build this host's share (its launcher's host part is the host's name).
         launcher_kwargs: extra keyword arguments of :class:`Launcher` (tests, tuning).
     """
     from sugarcoat.core.event import Event
@@ -322,7 +409,7 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
     from sugarcoat.launch.policy import RestartPolicy
     from sugarcoat.system.conditions import to_condition
 
-    plan = make_plan(model, mode, only)
+    plan = make_plan(model, mode, only, host=host)
     topics = {key: _make_topic(t) for key, t in model.topics.items()}
     inline = {t.name: t for c in model.components.values() for t in (*c.inputs, *c.outputs)
               if t.key is None}
@@ -345,6 +432,15 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
             backoff=restart.backoff, max_backoff=restart.max_backoff),
         "name": model.name,
     }
+    if host is not None:
+        from sugarcoat.launch.hosts import HostShare
+
+        kwargs["host"] = host
+        kwargs["share"] = HostShare(
+            host=host, main_host=str(plan.main_host), hosts=plan.hosts,
+            remote_depends_on=plan.remote_depends_on,
+            on_host_lost=[_monitor_action(a, topics) for a in model.on_host_lost or []]
+            if plan.runs_system_events else [])
     if trace_file:
         _trace_to(trace_file)
     kwargs.update(launcher_kwargs or {})
