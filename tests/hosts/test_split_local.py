@@ -40,9 +40,7 @@ def _rows(client: ControlClient) -> dict[str, dict[str, Any]]:
     except Exception:  # noqa: BLE001 - not up yet
         return {}
     out: dict[str, dict[str, Any]] = {}
-    for host, st in states.items():
-        if time.monotonic() - st.get("received", 0) > 2.0:
-            continue  # a launcher that stopped publishing (killed)
+    for host, st in states.items():  # the client leaves out launchers gone silent
         for c in st["components"]:
             if c["phase"] == "lost" or c["name"] not in out:
                 out[c["name"]] = {**c, "from": host}
