@@ -44,17 +44,18 @@ class Share:
         tmp: a directory for its log and trace.
         prefix: argv before ``sugar`` (e.g. ``ip netns exec NS``).
         file: the system file.
+        mode: threads | processes.
     """
 
     def __init__(self, host: str, tmp: Path, prefix: Sequence[str] = (),
-                 file: Path = SPLIT) -> None:
+                 file: Path = SPLIT, mode: str = "threads") -> None:
         self.host = host
         self.log_path = tmp / f"{host}.log"
         self.trace = tmp / f"{host}.trace"
         self._log = open(self.log_path, "wb")  # noqa: SIM115 - closed in stop()
         self.proc = subprocess.Popen(  # noqa: S603 - argv list
-            [*prefix, SUGAR, "run", str(file), "--host", host, "--no-live", "--trace",
-             str(self.trace)], stdout=self._log, stderr=subprocess.STDOUT)
+            [*prefix, SUGAR, "run", str(file), "--host", host, "--mode", mode, "--no-live",
+             "--trace", str(self.trace)], stdout=self._log, stderr=subprocess.STDOUT)
 
     def output(self) -> str:
         """What it printed so far."""

@@ -52,9 +52,10 @@ def netns(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, str]]:
         # discovery by multicast over the link, as between two machines on one subnet
         monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")
         monkeypatch.delenv("ROS_STATIC_PEERS", raising=False)
+        names["_veth_robot"] = veth[1]
         yield names
     finally:
-        for ns in made:
+        for ns in made:  # (the veth pair goes with its namespaces)
             for pid in subprocess.run(["ip", "netns", "pids", ns], capture_output=True,  # noqa: S603,S607
                                       text=True, timeout=10).stdout.split():
                 try:
@@ -64,12 +65,14 @@ def netns(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, str]]:
             subprocess.run(["ip", "netns", "del", ns], capture_output=True, timeout=10)  # noqa: S603,S607
 
 
-@pytest.fixture
-def shares(netns: dict[str, str], tmp_path: Path) -> Iterator[dict[str, Share]]:
+@pytest.fixture(params=["threads"])
+def shares(netns: dict[str, str], tmp_path: Path, request: pytest.FixtureRequest
+           ) -> Iterator[dict[str, Share]]:
     started: dict[str, Share] = {}
     try:
         for host in ("base", "robot"):
-            started[host] = Share(host, tmp_path, prefix=("ip", "netns", "exec", netns[host]))
+            started[host] = Share(host, tmp_path, prefix=("ip", "netns", "exec", netns[host]),
+                                  mode=request.param)
         yield started
     finally:
         for share in started.values():
@@ -91,17 +94,20 @@ def _components(status: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
     return out
 
 
-def test_split_over_two_namespaces(netns: dict[str, str], shares: dict[str, Share]) -> None:
-    base, robot = shares["base"], shares["robot"]
-
-    def both_active() -> Any:
+def _both_active(netns: dict[str, str], shares: dict[str, Share]) -> Any:
+    def ready() -> Any:
         for s in shares.values():
             assert s.proc.poll() is None, f"{s.host} ended: {s.output()}"
         comps = _components(_status(netns["base"]))
         return comps if {n for n, c in comps.items() if c["lifecycle_state"] == "active"} \
             == {"battery", "driver"} else None
 
-    comps = wait_until(both_active, 90.0, period=0.5)
+    return wait_until(ready, 90.0, period=0.5)
+
+
+def test_split_over_two_namespaces(netns: dict[str, str], shares: dict[str, Share]) -> None:
+    base, robot = shares["base"], shares["robot"]
+    comps = _both_active(netns, shares)
     assert comps, f"not both active:\nbase:\n{base.output()}\nrobot:\n{robot.output()}"
     assert comps["battery"]["host"] == "robot" and comps["driver"]["host"] == "base"
     # sugar status from the other namespace shows both hosts too
@@ -129,3 +135,34 @@ def test_split_over_two_namespaces(netns: dict[str, str], shares: dict[str, Shar
     assert wait_until(lambda: "on_host_lost ran" in base.output(), 5.0), base.output()
     lost = _components(_status(netns["base"]))
     assert lost.get("battery", {}).get("phase") == "lost", lost
+
+
+@pytest.mark.parametrize("shares", ["processes"], indirect=True)
+def test_component_recovered_locally_and_network_cut(netns: dict[str, str],
+                                                     shares: dict[str, Share]) -> None:
+    """kill -9 of a component process on robot is recovered by robot; cutting robot's link
+    is a host loss on base within 3 s; restoring it, robot's components are seen again."""
+    base, robot = shares["base"], shares["robot"]
+    comps = _both_active(netns, shares)
+    assert comps, f"not both active:\nbase:\n{base.output()}\nrobot:\n{robot.output()}"
+    pid = comps["battery"]["pid"]
+    assert pid, comps["battery"]
+    os.kill(pid, signal.SIGKILL)  # a process this test started (robot's battery)
+
+    def recovered() -> Any:
+        c = _components(_status(netns["robot"])).get("battery", {})
+        return c if c.get("restarts", 0) >= 1 and c.get("lifecycle_state") == "active" \
+            and c.get("pid") != pid else None
+
+    assert wait_until(recovered, 60.0, period=0.5), robot.output()
+
+    _ip("-n", netns["robot"], "link", "set", netns["_veth_robot"], "down")
+    cut = time.monotonic()
+    seen = wait_until(lambda: "host robot of system split_demo is lost" in base.output(),
+                      10.0, period=0.05)
+    took = time.monotonic() - cut
+    assert seen, base.output()
+    assert took <= 3.0, f"host lost reported after {took:.2f} s"
+    _ip("-n", netns["robot"], "link", "set", netns["_veth_robot"], "up")
+    assert wait_until(lambda: "host robot of system split_demo is back" in base.output(),
+                      30.0, period=0.1), base.output()
