@@ -72,6 +72,14 @@ def test_split_over_two_hosts(shares: dict[str, Share], client: ControlClient) -
     assert [r for r in trace_records(robot.trace) if r["event"] == "charged"] == []
     assert len([r for r in trace_records(base.trace) if r["event"] == "charged"]) == 1
 
+    # a lifecycle action of base's Monitor on robot's component: over robot's services
+    from tests.control.harness import sugar
+
+    res = sugar("trigger", "split_demo", "park")
+    assert res.exit_code == 0, res.stdout + res.stderr
+    assert wait_until(lambda: _rows(client).get("battery", {}).get("lifecycle_state")
+                      == "inactive", 20.0), f"{base.output()}\n{robot.output()}"
+
     # kill -9 of robot's launcher: base reports its components lost within 3 s
     robot.kill()
     killed = time.monotonic()

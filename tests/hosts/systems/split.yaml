@@ -1,7 +1,8 @@
 # The hosts tests' system: a battery on host robot, a driver on the main host base that
 # depends on it (across hosts). charged (Monitor-owned: a log and a method of the battery)
 # runs on base and calls battery.set_drain on robot over ExecuteMethod; low_battery is
-# hosted by the driver.
+# hosted by the driver. park (never true: run by `sugar trigger`) stops robot's battery from
+# base's Monitor, over robot's control services.
 version: 1
 name: split_demo
 
@@ -37,6 +38,9 @@ events:
   moving:
     when: cmd_vel.linear.x > 100.0
     do: [{action: log, msg: never}]
+  park:
+    when: battery.data < -1.0
+    do: [{action: stop, component: battery}, {action: log, msg: parked}]
   low_battery:
     when: battery.data < 20.0
     on_change: true
