@@ -355,11 +355,18 @@ def run(
     display = _Display(launcher, show_live)
     dash: Any = None
     if ui:
-        from sugarcoat.cli.ui import start_dashboard
+        from sugarcoat.cli.ui import spawn_dashboard
 
-        dash = start_dashboard(ui_bind, ui_token, [model.name])
+        from sugarcoat.ui.server import UiAddressError, parse_bind
+
+        try:
+            parse_bind(ui_bind)
+        except UiAddressError as exc:
+            fail(exc.message, exc.hint, code=EXIT_USAGE)
     try:
         with display:
+            if ui:  # inside the display: its lines print above the live table
+                dash = spawn_dashboard(ui_bind, ui_token, model.name)
             result = launcher.bringup(duration=duration, on_tick=display.tick)
     except ActivationTimeoutError as exc:
         print_error(f"bring-up failed: {exc.message}", exc.hint)
@@ -369,7 +376,9 @@ def run(
         exit_with(EXIT_INVALID)
     finally:
         if dash is not None:
-            dash.close()
+            from sugarcoat.cli.ui import stop_dashboard
+
+            stop_dashboard(dash)
     if result.gave_up:
         print(f"gave up: {', '.join(result.gave_up)}", file=sys.stderr)
         print(f"{model.name}: stopped ({result.reason}); gave up: "

@@ -5,17 +5,26 @@ on the ROS domain (or only ``--system`` ones) until Ctrl-C. The default address 
 127.0.0.1:8765 (this machine only). Any other address needs a token: ``--token``, or one
 generated and printed at start; commands without it are refused (the page is read-only).
 
+``sugar run FILE --ui`` runs this verb in a child process (:func:`spawn_dashboard`), so
+the dashboard's work (JSON, WebSocket, topic sampling) never competes with the system for
+its process' GIL; the child ends with ``sugar run`` (and by ``PR_SET_PDEATHSIG`` if
+``sugar run`` is killed). A token travels in the environment (``SUGAR_UI_TOKEN``), never on
+a command line.
+
 Exit codes: 0 stopped by Ctrl-C/SIGTERM, 1 could not serve (port taken), 2 usage error.
 """
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from sugarcoat.cli._output import EXIT_OK, EXIT_USAGE, exit_with, fail
 
-__all__ = ["ui", "register", "start_dashboard"]
+__all__ = ["ui", "register", "start_dashboard", "spawn_dashboard", "stop_dashboard"]
+
+#: the environment variable that carries the token to a dashboard process
+TOKEN_ENV = "SUGAR_UI_TOKEN"
 
 
 def start_dashboard(bind: str, token: str | None, systems: list[str] | None) -> object:
@@ -40,18 +49,68 @@ def start_dashboard(bind: str, token: str | None, systems: list[str] | None) -> 
     return dash
 
 
+def spawn_dashboard(bind: str, token: str | None, system: str) -> Any:
+    """``sugar ui --system SYSTEM`` in a child process (its ``Popen``); it prints its
+    address. A bad address exits 2 here, before anything starts."""
+    import os
+    import subprocess
+    import sys
+
+    from sugarcoat.ui.server import UiAddressError, parse_bind, resolve_token
+
+    try:
+        host, _port = parse_bind(bind)
+    except UiAddressError as exc:
+        fail(exc.message, exc.hint, code=EXIT_USAGE)
+    token, generated = resolve_token(host, token)
+    env = dict(os.environ)
+    env.pop(TOKEN_ENV, None)
+    if token:
+        env[TOKEN_ENV] = token
+    argv = [sys.executable, "-m", "sugarcoat.cli.app", "ui", "--bind", bind, "--system",
+            system, "--parent-pid", str(os.getpid())]
+    proc = subprocess.Popen(argv, env=env)  # noqa: S603 - argv list, no shell
+    if generated:
+        print(f"dashboard: commands need the token {token} (generated; read-only without it)",
+              flush=True)
+    return proc
+
+
+def stop_dashboard(proc: Any) -> None:
+    """End a dashboard process (SIGTERM, then SIGKILL after 10 s)."""
+    import subprocess
+
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=5)
+
+
 def ui(
     bind: Annotated[str, typer.Option(
         "--bind", help="HOST:PORT to serve on (non-loopback needs a token)")] = "127.0.0.1:8765",
     token: Annotated[str | None, typer.Option(
-        "--token", help="required on every command request (generated when binding "
-                        "beyond loopback without one)")] = None,
+        "--token", envvar=TOKEN_ENV, show_envvar=False,
+        help="required on every command request (generated when binding beyond "
+             "loopback without one; also read from $SUGAR_UI_TOKEN)")] = None,
     system: Annotated[list[str] | None, typer.Option(
         "--system", help="serve only this system (repeatable)", metavar="NAME")] = None,
+    parent_pid: Annotated[int | None, typer.Option("--parent-pid", hidden=True)] = None,
 ) -> None:
     """Serve a web dashboard of the running systems on this ROS domain."""
+    import os
     import signal
     import threading
+
+    if parent_pid is not None:  # started by sugar run --ui: end with it
+        from sugarcoat.launch.executable import set_parent_death_signal
+
+        set_parent_death_signal(signal.SIGTERM)
+        if os.getppid() != parent_pid:
+            exit_with(EXIT_OK)
 
     dash = start_dashboard(bind, token, system or None)
     stop = threading.Event()

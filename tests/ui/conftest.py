@@ -42,6 +42,9 @@ def ui_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[UiRun]:
     finally:
         code = run.stop()
         assert code == 0, run.output()
+        from sugarcoat.testing import pid_alive
+
+        assert not [p for p in run.children if pid_alive(p)], "the dashboard outlived sugar run"
 
 
 @pytest.fixture(scope="session")

@@ -34,6 +34,10 @@ class UiRun:
                            30.0, 0.05)
         assert found and self.proc.poll() is None, f"no dashboard address: {self.output()}"
         self.url = found.group(1).split("#")[0]
+        from sugarcoat.testing import children_of
+
+        #: the dashboard's process (sugar run --ui runs it as a child)
+        self.children = set(children_of(self.proc.pid))
 
     def output(self) -> str:
         """What ``sugar run`` printed so far."""

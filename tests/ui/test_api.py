@@ -175,8 +175,13 @@ def test_bodies_are_bounded(api: Any) -> None:
     assert res.status_code == 413
 
 
-def test_sugar_run_ui_serves_the_same_api(ui_run: Any) -> None:
+def test_sugar_run_ui_serves_the_same_api_from_a_child_process(ui_run: Any) -> None:
     import httpx
+
+    assert len(ui_run.children) == 1, ui_run.children  # threads mode: the dashboard only
+    child = next(iter(ui_run.children))
+    argv = open(f"/proc/{child}/cmdline", "rb").read().split(b"\0")
+    assert b"ui" in argv and b"--parent-pid" in argv, argv
 
     with httpx.Client(base_url=ui_run.url, timeout=10.0) as http:
         state = all_active(http.get)
@@ -226,3 +231,33 @@ def test_sugar_ui_beyond_loopback_prints_a_token_that_commands_need(
             proc.kill()
             code = proc.wait(timeout=10)
     assert code == 0, log.read_text()
+
+
+def test_a_dashboard_process_ends_when_its_sugar_run_is_killed(tmp_path: Any) -> None:
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from sugarcoat.testing import pid_alive
+    from tests.ui.harness import SUGAR
+
+    log = tmp_path / "ui.log"
+    code = ("import os, subprocess, sys, time\n"
+            f"out = open({str(log)!r}, 'wb')\n"
+            f"p = subprocess.Popen([{SUGAR!r}, 'ui', '--bind', '127.0.0.1:0', '--parent-pid',"
+            " str(os.getpid())], stdout=out, stderr=out)\n"
+            "print(p.pid, flush=True)\n"
+            "time.sleep(120)\n")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE)  # noqa: S603
+    try:
+        child = int(parent.stdout.readline())
+        assert wait_until(lambda: "dashboard: http" in log.read_text(), 30.0, 0.05), \
+            log.read_text()
+        assert pid_alive(child)
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait(timeout=10)
+        assert wait_until(lambda: not pid_alive(child), 20.0, 0.1), "the dashboard outlived it"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
