@@ -32,7 +32,8 @@ def test_dry_run_of_a_condition_with_markup(tmp_path: Path) -> None:
     system.write_text(
         "version: 1\nname: t\n"
         "topics:\n  alerts: {name: /alerts, type: String}\n"
-        "components:\n  b: {type: demo.battery, outputs: [alerts]}\n"
+        "  level: {name: /level, type: Float32}\n"
+        "components:\n  b: {type: demo.battery, outputs: [level]}\n"
         "events:\n  e:\n    when: \"alerts.data == '[/]' or alerts.data == '[bold]x[/bold]'\"\n"
         "    do: [{action: log, msg: '[red]boom[/]'}]\n", encoding="utf-8")
     env = {**os.environ, "COLUMNS": "300"}  # no wrapping inside a cell
