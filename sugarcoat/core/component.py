@@ -43,6 +43,7 @@ from sugarcoat.errors import ComponentError, ConfigError
 from sugarcoat.utils import ACTION_ATTR, ActionSpec
 
 from .fallbacks import ComponentFallbacks, FallbackRunner
+from .goal_policy import GoalPolicy
 from .helpers import ComponentHelpers, TopicProcessors
 from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
@@ -105,6 +106,8 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
     """
 
     default_run_type: ClassVar[ComponentRunType] = ComponentRunType.TIMED
+    #: action_server: a new goal preempts the running one (False: it is rejected)
+    preempt_running_goal: ClassVar[bool] = True
     #: retries of a configure/activate that raised (core.transition_retry)
     transition_retries: ClassVar[int] = 3
     #: port declarations (core.ports.AllowedTopics list or {key: AllowedTopics}); None: any
@@ -130,7 +133,11 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
         run_type: str | ComponentRunType | None = None,
         **kwargs: Any,
     ) -> None:
+        main_action_name = kwargs.pop("main_action_name", None)  # not node arguments
+        main_srv_name = kwargs.pop("main_srv_name", None)
         self._record_node(check_node_name(component_name), kwargs)
+        self.main_action_name: str | None = main_action_name
+        self.main_srv_name: str | None = main_srv_name
         cfg_cls = self.config_class()
         if config is None:
             self.config = cfg_cls()
@@ -162,6 +169,7 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
         self._callback_group = callback_group
         self.main_action_type = main_action_type
         self.main_srv_type = main_srv_type
+        self._goal_policy = GoalPolicy(self)
         self.run_type = ComponentRunType.from_value(run_type or self.default_run_type)
         self.health_status = Status(lambda: self.lifecycle_state_id)
         self._wiring = IOWiring(
@@ -520,12 +528,20 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
             return response
 
     def _guarded_action(self, goal_handle: Any) -> Any:
-        try:
-            return self.main_action_callback(goal_handle)
-        except Exception as exc:  # noqa: BLE001
-            self._report_exception("main_action_callback", exc)
-            goal_handle.abort()
-            return self.main_action_type.Result()  # type: ignore[union-attr]
+        def run(handle: Any) -> Any:
+            try:
+                return self.main_action_callback(handle)
+            except Exception as exc:  # noqa: BLE001
+                self._report_exception("main_action_callback", exc)
+                handle.abort()
+                return self.main_action_type.Result()  # type: ignore[union-attr]
+
+        return self._goal_policy.execute(goal_handle, run)
+
+    def goal_preempted(self, goal_handle: Any) -> bool:
+        """True when a newer goal preempted ``goal_handle`` (action_server run type): the
+        ``main_action_callback`` should return (the goal ends aborted)."""
+        return self._goal_policy.preempted(goal_handle)
 
 
 BaseComponent._sugarcoat_actions = _collect_actions(BaseComponent)

@@ -103,7 +103,8 @@ class ServerRunner(RunTypeRunner):
                 "a server component needs main_srv_type", path=c.get_name(),
                 hint="pass main_srv_type=<srv class> to BaseComponent",
             )
-        self.name = f"{c.get_name()}/{snake_case(c.main_srv_type.__name__)}"
+        self.name = getattr(c, "main_srv_name", None) or \
+            f"{c.get_name()}/{snake_case(c.main_srv_type.__name__)}"
         self._srv: Any = None
 
     def start(self) -> None:
@@ -132,7 +133,8 @@ class ActionServerRunner(RunTypeRunner):
                 "an action_server component needs main_action_type", path=c.get_name(),
                 hint="pass main_action_type=<action class> to BaseComponent",
             )
-        self.name = f"{c.get_name()}/{snake_case(c.main_action_type.__name__)}"
+        self.name = getattr(c, "main_action_name", None) or \
+            f"{c.get_name()}/{snake_case(c.main_action_type.__name__)}"
         self._server: Any = None
 
     def start(self) -> None:
@@ -140,9 +142,13 @@ class ActionServerRunner(RunTypeRunner):
 
         c = self.component
         if self._server is None:
+            policy = getattr(c, "_goal_policy", None)  # core.goal_policy (upstream's)
+            extra = {} if policy is None else {
+                "goal_callback": policy.on_goal, "cancel_callback": policy.on_cancel,
+                "handle_accepted_callback": policy.on_accepted}
             self._server = ActionServer(
                 c, c.main_action_type, self.name, c._guarded_action,
-                callback_group=c.callback_group,
+                callback_group=c.callback_group, **extra,
             )
         super().start()
 
