@@ -5,11 +5,15 @@ background; a :class:`RemoteDriver` drives each child through its lifecycle serv
 a :class:`Supervisor` spawns, watches and restarts the children. All children are spawned
 at once; their bring-up then follows the dependency graph.
 
-After a crash or a hang the supervisor respawns the process under the restart policy and
-this backend brings it back to the state it had (INACTIVE or ACTIVE); the component
-re-arms its events on activate. A process that does not come back within the activation
-timeout is killed and counts as one more failure. Past ``max_restarts`` the component's
-``on_giveup`` system actions (log, publish...) run here, in the launcher.
+After a crash or a hang the supervisor respawns the process under the restart policy with
+``--autostart <state>``: the new process brings itself back to the state it had (INACTIVE
+or ACTIVE) and this backend waits until it answers ``get_state`` with that state; the
+component re-arms its events on activate. The
+children get the transport of :mod:`sugarcoat.launch.transport` (UDP only, big socket
+buffers) unless the user configured the middleware. A process that does not come back
+within the activation timeout is killed and counts as one more failure. Past
+``max_restarts`` the component's ``on_giveup`` system actions (log, publish...) run here,
+in the launcher.
 """
 
 from __future__ import annotations
@@ -29,10 +33,13 @@ from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 from sugarcoat.launch.supervisor import Supervisor
+from sugarcoat.launch.transport import TransportProfile, has_large_topics
 
 __all__ = ["ProcessesBackend"]
 
 _log = logging.getLogger("sugarcoat.launch.processes")
+#: deadline of one ``get_state`` probe of a respawned process (s); then another is sent
+_PROBE_S = 0.25
 
 
 class ProcessesBackend:
@@ -44,6 +51,8 @@ class ProcessesBackend:
         hang_timeout: seconds without heartbeat before a child counts as hung.
         activation_timeout: deadline of a bring-up (first or after a restart).
         node_name: name of the launcher's own node.
+        transport: ``auto`` (our profile for the children) or ``default`` (the
+            middleware's defaults): :mod:`sugarcoat.launch.transport`.
     """
 
     mode = "processes"
@@ -55,12 +64,14 @@ class ProcessesBackend:
         hang_timeout: float = 1.0,
         activation_timeout: float = 10.0,
         node_name: str = "sugarcoat_launcher",
+        transport: str = "auto",
     ) -> None:
         import rclpy
         from rclpy.context import Context
         from rclpy.node import Node
         from rclpy.signals import SignalHandlerOptions
 
+        self.transport = TransportProfile(transport, large=has_large_topics(specs))
         self.specs = {s.name: s for s in specs}
         self.activation_timeout = activation_timeout
         self.context = Context()
@@ -86,6 +97,8 @@ class ProcessesBackend:
             on_exit=self._on_exit,
             on_giveup=self._on_giveup,
             confirm_hang=self._confirm_hang,
+            env=self.transport.environment(),
+            autostart=lambda name: self.wanted.get(name, "active"),
         )
         for spec in specs:
             self.supervisor.add(spec)
@@ -116,17 +129,26 @@ class ProcessesBackend:
         self.driver.submit(self._recover, name)
 
     def _recover(self, name: str) -> bool:
-        """Bring a respawned process back to its wanted state, or fail it.
+        """Wait until a respawned process brought itself to its wanted state, or fail it.
 
-        The driver probes ``get_state`` first (state unknown after reset), so the dead
-        process's server, still in the DDS graph, is never mistaken for the new one.
+        The process was started with ``--autostart``; it is back when it answers the
+        launcher's ``get_state`` with that state — an answer comes from a live server that
+        can reach us (the dead process's server may still be in the DDS graph), so the
+        launcher's calls (Monitor actions, shutdown) reach it from then on. Probes are
+        repeated every ``_PROBE_S``. A process whose autostart fails exits (code 4) and
+        the restart policy takes over.
         """
         deadline = time.monotonic() + self.activation_timeout
         target = self.wanted.get(name, "active")
-        ok = self.driver.transition_now(name, "configure", self.activation_timeout)
-        if ok and target == "active":
-            remaining = max(0.05, deadline - time.monotonic())
-            ok = self.driver.transition_now(name, "activate", remaining)
+        ok = False
+        while time.monotonic() < deadline and not self._stopping.is_set():
+            if self.supervisor.children[name].pid is None:
+                break  # it exited: the supervisor handles that
+            if self.driver.get_state_now(name, _PROBE_S) == target:
+                ok = True
+                break
+        if ok:
+            self.driver.set_known_state(name, target)
         if self._stopping.is_set():
             return ok
         if ok:
@@ -234,6 +256,7 @@ class ProcessesBackend:
         if any(p is not None for p in self.supervisor.pids().values()):
             self.supervisor.kill_all()
         self.supervisor.close()
+        self.transport.close()
         self.driver.close()
         joined = self.pool.stop(timeout=2.0)
         if joined:
