@@ -154,6 +154,12 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
                 notes.append(f"round {tag}: not ACTIVE before {'hang' if hang else 'kill'}"
                              f" {k}: {info}")
                 return False
+            if hang:  # hang detection is armed by a heartbeat of this incarnation
+                child = la.backend.supervisor.children[NAME]
+                hb = la.backend.driver.heartbeat
+                limit = time.monotonic() + 20.0
+                while hb(NAME).count <= child.hb_spawn and time.monotonic() < limit:
+                    time.sleep(0.01)
             t1 = time.monotonic()
             if hang:
                 os.kill(old, signal.SIGSTOP)
