@@ -113,13 +113,15 @@ class Observer:
             self.proc.wait()
 
 
-def _wait_active(la: Any, old: int | None, limit: float = 30.0) -> float | None:
+def _wait_active(la: Any, old: int | None, since: float, limit: float = 30.0) -> float | None:
+    """When the launcher confirmed the new process ACTIVE (its ``get_state`` answer: the
+    component's own heartbeat saying ACTIVE comes earlier and does not count)."""
     deadline = time.monotonic() + limit
     while time.monotonic() < deadline:
         info = la.status()[NAME]
-        if info.lifecycle_state == "active" and info.pid not in (None, old) \
-                and info.phase == "running":
-            return time.monotonic()
+        back = la.backend.recovered.get(NAME, 0.0)
+        if back > since and info.lifecycle_state == "active" and info.pid not in (None, old):
+            return back
         time.sleep(0.002)
     return None
 
@@ -165,7 +167,7 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
                 os.kill(old, signal.SIGSTOP)
             else:
                 os.kill(old, signal.SIGKILL)
-            active = _wait_active(la, old)
+            active = _wait_active(la, old, t1)
             if active is None:
                 notes.append(f"round {tag}: not ACTIVE again after {'hang' if hang else 'kill'}")
                 return False

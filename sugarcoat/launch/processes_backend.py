@@ -84,6 +84,8 @@ class ProcessesBackend:
         self.wanted: dict[str, str] = {}  # name -> "active" | "inactive"
         self.gave_up: list[str] = []
         self._bringup_exit: dict[str, int | None] = {}
+        #: ``{name: time.monotonic()}`` when a respawned process was last confirmed back
+        self.recovered: dict[str, float] = {}
         self._stopping = threading.Event()
         self._closed = False
         self.giveup_handlers: list[Any] = []
@@ -140,21 +142,30 @@ class ProcessesBackend:
         """
         deadline = time.monotonic() + self.activation_timeout
         target = self.wanted.get(name, "active")
-        ok = False
+        child = self.supervisor.children[name]
+        pid, base = child.pid, self.driver.heartbeat(name).count
+        ok = armed = False
         while time.monotonic() < deadline and not self._stopping.is_set():
-            if self.supervisor.children[name].pid is None:
-                break  # it exited: the supervisor handles that
+            if child.pid != pid or pid is None:
+                return False  # it exited (and maybe was respawned): the supervisor handles it
+            hb = self.driver.heartbeat(name)
+            if not armed and hb.count > base and hb.lifecycle_state == target:
+                # it beats in its wanted state: a hang from now on is detected (and killed)
+                # even while the launcher's calls cannot reach it yet
+                self.supervisor.expect_heartbeat(name, True)
+                armed = True
             if self.driver.get_state_now(name, _PROBE_S) == target:
                 ok = True
                 break
         if ok:
             self.driver.set_known_state(name, target)
+            self.recovered[name] = time.monotonic()
         if self._stopping.is_set():
             return ok
         if ok:
             self.supervisor.mark_running(name)
             _log.info("component %s is %s again", name, target.upper())
-        else:
+        elif child.pid == pid:
             self.supervisor.fail(name, f"not {target.upper()} after restart")
         return ok
 
