@@ -6,9 +6,9 @@ a :class:`Supervisor` spawns, watches and restarts the children. All children ar
 at once; their bring-up then follows the dependency graph.
 
 After a crash or a hang the supervisor respawns the process under the restart policy with
-``--autostart <state>``: the new process brings itself back to the state it had (INACTIVE
-or ACTIVE) and this backend waits until it answers ``get_state`` with that state; the
-component re-arms its events on activate. The
+``--autostart inactive``: the new process configures itself while DDS discovery runs;
+once it answers ``get_state`` this backend activates it if it was ACTIVE (the component
+re-arms its events on activate). The
 children get the transport of :mod:`sugarcoat.launch.transport` (UDP only, big socket
 buffers) unless the user configured the middleware. A process that does not come back
 within the activation timeout is killed and counts as one more failure. Past
@@ -100,7 +100,7 @@ class ProcessesBackend:
             on_giveup=self._on_giveup,
             confirm_hang=self._confirm_hang,
             env=self.transport.environment(),
-            autostart=lambda name: self.wanted.get(name, "active"),
+            autostart=lambda name: "inactive",  # activate stays the launcher's call
         )
         for spec in specs:
             self.supervisor.add(spec)
@@ -133,12 +133,13 @@ class ProcessesBackend:
     def _recover(self, name: str) -> bool:
         """Wait until a respawned process brought itself to its wanted state, or fail it.
 
-        The process was started with ``--autostart``; it is back when it answers the
-        launcher's ``get_state`` with that state — an answer comes from a live server that
-        can reach us (the dead process's server may still be in the DDS graph), so the
-        launcher's calls (Monitor actions, shutdown) reach it from then on. Probes are
-        repeated every ``_PROBE_S``. A process whose autostart fails exits (code 4) and
-        the restart policy takes over.
+        The process was started with ``--autostart inactive``: it configures itself while
+        DDS discovery runs. Once it answers the launcher's ``get_state`` — an answer comes
+        from a live server that can reach us (the dead process's server may still be in
+        the DDS graph) — the launcher activates it: ACTIVE is reached only through the
+        launcher's call, so whoever sees it ACTIVE can call it (Monitor actions,
+        shutdown). Probes are repeated every ``_PROBE_S``. A process whose autostart fails
+        exits (code 4) and the restart policy takes over.
         """
         deadline = time.monotonic() + self.activation_timeout
         target = self.wanted.get(name, "active")
@@ -149,13 +150,15 @@ class ProcessesBackend:
             if child.pid != pid or pid is None:
                 return False  # it exited (and maybe was respawned): the supervisor handles it
             hb = self.driver.heartbeat(name)
-            if not armed and hb.count > base and hb.lifecycle_state == target:
-                # it beats in its wanted state: a hang from now on is detected (and killed)
-                # even while the launcher's calls cannot reach it yet
+            if not armed and hb.count > base and hb.lifecycle_state in ("inactive", "active"):
+                # it beats: a hang from now on is detected (and killed) even while the
+                # launcher's calls cannot reach it yet
                 self.supervisor.expect_heartbeat(name, True)
                 armed = True
-            if self.driver.get_state_now(name, _PROBE_S) == target:
-                ok = True
+            state = self.driver.get_state_now(name, _PROBE_S)
+            if state in ("inactive", "active"):
+                ok = state == target or (target == "active" and self.driver.transition_now(
+                    name, "activate", max(0.05, deadline - time.monotonic())))
                 break
         if ok:
             self.driver.set_known_state(name, target)

@@ -123,7 +123,7 @@ def test_restart_autostarts_with_the_transport_profile(system):
     assert wait_until(lambda: _active(la, "p_sensor", first_pid), 15.0), la.status()["p_sensor"]
     new = la.status()["p_sensor"].pid
     argv, env = _proc_argv_env(new)
-    assert argv[argv.index("--autostart") + 1] == "active"
+    assert argv[argv.index("--autostart") + 1] == "inactive"
     assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == profile
     mine = [x for x in read_records(rec) if x["pid"] == new and x["name"] == "p_sensor"]
     assert [x["cb"] for x in mine if x["phase"] == "end"][:2] == [
