@@ -8,12 +8,11 @@ at once; their bring-up then follows the dependency graph.
 After a crash or a hang the supervisor respawns the process under the restart policy with
 ``--autostart inactive``: the new process configures itself while DDS discovery runs;
 once it answers ``get_state`` this backend activates it if it was ACTIVE (the component
-re-arms its events on activate). The
-children get the transport of :mod:`sugarcoat.launch.transport` (UDP only, big socket
-buffers) unless the user configured the middleware. A process that does not come back
-within the activation timeout is killed and counts as one more failure. Past
-``max_restarts`` the component's ``on_giveup`` system actions (log, publish...) run here,
-in the launcher.
+re-arms its events on activate). The children get the transport of
+:mod:`sugarcoat.launch.transport` (UDP with big socket buffers plus shared memory) unless
+the user configured the middleware. A process that does not come back within the
+activation timeout is killed and counts as one more failure. Past ``max_restarts`` the
+component's ``on_giveup`` system actions (log, publish...) run here, in the launcher.
 """
 
 from __future__ import annotations

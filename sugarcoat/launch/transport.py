@@ -4,9 +4,10 @@ Measured (docs/performance.md, P4 and P7): Fast DDS's defaults make a process th
 replaces a SIGKILLed one hard to reach for 1.5–3.5 s when shared memory is involved, and
 a 640×480 RGB Image (921 KB) takes 13 ms between two processes, because it does not fit
 the 512 KB shared-memory segments and goes over UDP fragments through 208 KB socket
-buffers. One profile serves both: **UDPv4 only, with 4 MB socket buffers** (capped by
-``net.core.rmem_max`` / ``wmem_max``) — no shared-memory port left behind by a dead
-process, and the large message at ~2.8 ms (big SHM segments: ~2.5 ms).
+buffers. The children's profile: **UDPv4 with 4 MB socket buffers** (capped by
+``net.core.rmem_max`` / ``wmem_max``) **plus shared memory**, with 16 MB segments when the
+system has large-message topics (P7: 12.6 → 1.4 ms). UDP-only children were measured too:
+an outside subscriber then took ~3 s to see a restarted child's data (docs/performance.md).
 
 ``TransportProfile.environment()`` returns the environment of a child: the parent's, plus
 ``FASTRTPS_DEFAULT_PROFILES_FILE`` pointing at a profile written by :class:`TransportProfile`.
