@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -14,6 +12,7 @@ from sugarcoat.cli.app import app
 from typer.testing import CliRunner
 
 from sugarcoat.testing import children_of
+from tests.sugar_process import SugarProcess
 
 __all__ = ["SUGAR", "SYSTEMS", "RunningSystem", "sugar", "wait_until"]
 
@@ -39,7 +38,7 @@ def wait_until(fn: Any, timeout: float, period: float = 0.2) -> Any:
         time.sleep(period)
 
 
-class RunningSystem:
+class RunningSystem(SugarProcess):
     """``sugar run FILE --mode MODE --no-live`` in a subprocess, up until every component
     is ACTIVE (seen through ``sugar status``)."""
 
@@ -47,11 +46,7 @@ class RunningSystem:
         self.file = file
         self.mode = mode
         self.name = name
-        self.log_path = log
-        self._log = open(log, "wb")  # noqa: SIM115 - closed in stop()
-        self.proc = subprocess.Popen(  # noqa: S603 - argv list
-            [SUGAR, "run", str(file), "--mode", mode, "--no-live"],
-            stdout=self._log, stderr=subprocess.STDOUT)
+        super().__init__([SUGAR, "run", str(file), "--mode", mode, "--no-live"], log)
         self.children: set[int] = set()
 
     def wait_active(self, timeout: float = 40.0) -> dict[str, Any]:
@@ -72,19 +67,3 @@ class RunningSystem:
         self.children.update(children_of(self.proc.pid))
         return state
 
-    def output(self) -> str:
-        """What ``sugar run`` printed so far."""
-        self._log.flush()
-        return self.log_path.read_text(errors="replace")
-
-    def stop(self) -> int | None:
-        """SIGINT (then SIGKILL) if still running; the exit code."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=10)
-        self._log.close()
-        return self.proc.returncode

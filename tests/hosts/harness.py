@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import json
-import signal
-import subprocess
 import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+from tests.sugar_process import SugarProcess
 
 __all__ = ["SUGAR", "SPLIT", "Share", "wait_until", "trace_records"]
 
@@ -36,7 +36,7 @@ def trace_records(path: Path) -> list[dict[str, Any]]:
     return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
 
 
-class Share:
+class Share(SugarProcess):
     """``[PREFIX...] sugar run FILE --host HOST --no-live --trace T`` in a subprocess.
 
     Args:
@@ -50,31 +50,8 @@ class Share:
     def __init__(self, host: str, tmp: Path, prefix: Sequence[str] = (),
                  file: Path = SPLIT, mode: str = "threads") -> None:
         self.host = host
-        self.log_path = tmp / f"{host}.log"
         self.trace = tmp / f"{host}.trace"
-        self._log = open(self.log_path, "wb")  # noqa: SIM115 - closed in stop()
-        self.proc = subprocess.Popen(  # noqa: S603 - argv list
+        super().__init__(
             [*prefix, SUGAR, "run", str(file), "--host", host, "--mode", mode, "--no-live",
-             "--trace", str(self.trace)], stdout=self._log, stderr=subprocess.STDOUT)
+             "--trace", str(self.trace)], tmp / f"{host}.log")
 
-    def output(self) -> str:
-        """What it printed so far."""
-        self._log.flush()
-        return self.log_path.read_text(errors="replace")
-
-    def kill(self) -> None:
-        """kill -9 of the launcher."""
-        self.proc.send_signal(signal.SIGKILL)
-        self.proc.wait(timeout=10)
-
-    def stop(self) -> int | None:
-        """SIGINT (then SIGKILL) if still running; the exit code."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=10)
-        self._log.close()
-        return self.proc.returncode

@@ -4,14 +4,13 @@ publishes what the tests send to the system (alarm values, camera Images)."""
 from __future__ import annotations
 
 import re
-import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
 from sugarcoat.testing import wait_until
+from tests.sugar_process import SugarProcess
 
 __all__ = ["SUGAR", "FILE", "UiRun", "Peer"]
 
@@ -20,16 +19,13 @@ FILE = Path(__file__).parent / "systems" / "ui_demo.yaml"
 _URL = re.compile(r"dashboard: (http://\S+)")
 
 
-class UiRun:
+class UiRun(SugarProcess):
     """``sugar run FILE --no-live --ui --ui-bind 127.0.0.1:0`` in a subprocess; ``url`` is
     the address it printed."""
 
     def __init__(self, log: Path, *extra: str) -> None:
-        self.log_path = log
-        self._log = open(log, "wb")  # noqa: SIM115 - closed in stop()
-        self.proc = subprocess.Popen(  # noqa: S603 - argv list
-            [SUGAR, "run", str(FILE), "--no-live", "--ui", "--ui-bind", "127.0.0.1:0",
-             *extra], stdout=self._log, stderr=subprocess.STDOUT)
+        super().__init__([SUGAR, "run", str(FILE), "--no-live", "--ui", "--ui-bind",
+                          "127.0.0.1:0", *extra], log)
         found = wait_until(lambda: self.proc.poll() is not None or _URL.search(self.output()),
                            30.0, 0.05)
         assert found and self.proc.poll() is None, f"no dashboard address: {self.output()}"
@@ -39,22 +35,6 @@ class UiRun:
         #: the dashboard's process (sugar run --ui runs it as a child)
         self.children = set(children_of(self.proc.pid))
 
-    def output(self) -> str:
-        """What ``sugar run`` printed so far."""
-        self._log.flush()
-        return self.log_path.read_text(errors="replace")
-
-    def stop(self) -> int | None:
-        """SIGINT (then SIGKILL) if still running; the exit code."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=10)
-        self._log.close()
-        return self.proc.returncode
 
 
 class Peer:
