@@ -25,6 +25,8 @@ __all__ = ["ui", "register", "start_dashboard", "spawn_dashboard", "stop_dashboa
 
 #: the environment variable that carries the token to a dashboard process
 TOKEN_ENV = "SUGAR_UI_TOKEN"
+#: seconds a stopping dashboard may take to close before the process just exits
+CLOSE_TIMEOUT_S = 8.0
 
 
 def start_dashboard(bind: str, token: str | None, systems: list[str] | None) -> object:
@@ -103,6 +105,7 @@ def ui(
     """Serve a web dashboard of the running systems on this ROS domain."""
     import os
     import signal
+    import sys
     import threading
 
     if parent_pid is not None:  # started by sugar run --ui: end with it
@@ -115,13 +118,17 @@ def ui(
     dash = start_dashboard(bind, token, system or None)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    try:
-        while not stop.wait(0.5):
-            pass
-    except KeyboardInterrupt:
-        pass
-    finally:
-        dash.close()  # type: ignore[attr-defined]
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    stop.wait()
+    # the dashboard holds no state and no children: a close stuck in DDS or in an open
+    # connection must not keep the process alive (bounded, like sugar run's second Ctrl-C)
+    closer = threading.Thread(target=dash.close, name="sugar-ui-close", daemon=True)
+    closer.start()
+    closer.join(CLOSE_TIMEOUT_S)
+    if closer.is_alive():
+        print(f"dashboard: not closed after {CLOSE_TIMEOUT_S:g} s, exiting", file=sys.stderr)
+        sys.stderr.flush()
+        os._exit(EXIT_OK)
     exit_with(EXIT_OK)
 
 

@@ -1,6 +1,11 @@
 """Fixtures of the dashboard tests: one real ``sugar run tests/ui/systems/ui_demo.yaml --ui``
 for the whole package (its own process and dashboard), a test peer node, and an in-process
-Hub with the framework's test client over the same running system."""
+Hub with the framework's test client over the same running system.
+
+The fixtures live as long as the package's tests (scope ``package``), which run together
+in one xdist worker (their modules' group ``ui``): the running ``ui_demo`` system has nodes
+named ``battery`` and ``driver`` and must not outlive the package into other tests of the
+same worker's ROS domain, where other systems bring up nodes of the same names."""
 
 from __future__ import annotations
 
@@ -32,7 +37,7 @@ def all_active(get: Any) -> Any:
     return wait_until(ready, 40.0, 0.1)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def ui_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[UiRun]:
     run = UiRun(tmp_path_factory.mktemp("ui") / "sugar-run.log")
     try:
@@ -47,7 +52,7 @@ def ui_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[UiRun]:
         assert not [p for p in run.children if pid_alive(p)], "the dashboard outlived sugar run"
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def peer() -> Iterator[Peer]:
     p = Peer()
     try:
@@ -56,7 +61,7 @@ def peer() -> Iterator[Peer]:
         p.close()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def hub(ui_run: UiRun) -> Iterator[Any]:
     from sugarcoat.ui.hub import Hub
 
@@ -68,7 +73,7 @@ def hub(ui_run: UiRun) -> Iterator[Any]:
         h.close()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def api(hub: Any) -> Iterator[Any]:
     from fastapi.testclient import TestClient
 
@@ -94,7 +99,7 @@ def pytest_runtest_makereport(item: pytest.Item, call: Any) -> Iterator[None]:
     setattr(item, f"rep_{rep.when}", rep)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def browser() -> Iterator[Any]:
     """Chromium, headless. Missing: a skip on a developer's machine, a failure in CI."""
     reason = None
