@@ -29,7 +29,10 @@ class BrokenUntilFixed(BaseComponent):
     @component_action
     def fix(self, note: str, times: int = 1) -> bool:
         self.fixed = True
-        Path(self.config.mark).write_text(f"{note} {times} {os.getpid()}")
+        mark = Path(self.config.mark)  # written whole (rename): a reader polls exists()
+        tmp = mark.with_name(mark.name + ".tmp")
+        tmp.write_text(f"{note} {times} {os.getpid()}")
+        tmp.replace(mark)
         return True
 
     def _execution_step(self) -> None:
