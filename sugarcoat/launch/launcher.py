@@ -82,8 +82,6 @@ class Launcher:
         share: this host's share of a system split over hosts
             (:class:`~sugarcoat.launch.hosts.HostShare`): remote ``depends_on``, lifecycle
             requests to other hosts, host liveness on the main host.
-        transport: processes mode: ``auto`` gives the children the transport profile of
-            :mod:`sugarcoat.launch.transport`; ``default`` leaves the middleware's defaults.
     """
 
     def __init__(
@@ -101,7 +99,6 @@ class Launcher:
         control: bool = True,
         exclusive: bool = False,
         share: Any = None,
-        transport: str = "auto",
     ) -> None:
         if activation_timeout is None or activation_timeout <= 0:
             raise LaunchError("activation_timeout must be > 0", expected="> 0",
@@ -123,7 +120,6 @@ class Launcher:
         self._share = share
         self._control: Any = None
         self._run_lock: Any = None
-        self.transport = transport
         self._suffix = f"{os.getpid()}_{next(_instances)}"
         self._components: list[Any] = []
         self._depends_on: dict[str, list[str]] = {}
@@ -325,7 +321,6 @@ class Launcher:
                 hang_timeout=self.hang_timeout,
                 activation_timeout=self.activation_timeout,
                 node_name=f"{self.name}_launcher_{self._suffix}",
-                transport=self.transport,
             )
             backend.giveup_handlers.append(self._run_giveup)
             return backend
