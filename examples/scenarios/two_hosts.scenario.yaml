@@ -15,3 +15,5 @@ expect:
   - {event: low_battery, values: {battery.data: 19.5}}
   - {action: driver.halt, times: 1}
   - {published: {topic: alerts, msg: {data: "battery low: 19.5"}}}
+live:   # sugar test --live: the scenario plays the battery, so the real one stays silent
+  config: {battery: {loop_rate: 0.001}}
