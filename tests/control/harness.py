@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
 from sugarcoat.cli.app import app
 from typer.testing import CliRunner
 
+from sugarcoat import testing
 from sugarcoat.testing import children_of
 from tests.sugar_process import SugarProcess
 
@@ -27,15 +27,9 @@ def sugar(*args: str) -> Any:
 
 
 def wait_until(fn: Any, timeout: float, period: float = 0.2) -> Any:
-    """Call ``fn`` until it returns something truthy (returned) or ``timeout`` (None)."""
-    deadline = time.monotonic() + timeout
-    while True:
-        got = fn()
-        if got:
-            return got
-        if time.monotonic() >= deadline:
-            return None
-        time.sleep(period)
+    """:func:`sugarcoat.testing.wait_until` polling every ``period`` s (these predicates
+    start ``sugar`` verbs or read files: no tighter loop)."""
+    return testing.wait_until(fn, timeout, period)
 
 
 class RunningSystem(SugarProcess):

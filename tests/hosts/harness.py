@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from sugarcoat import testing
 from tests.sugar_process import SugarProcess
 
 __all__ = ["SUGAR", "SPLIT", "Share", "wait_until", "trace_records"]
@@ -18,15 +18,9 @@ SPLIT = Path(__file__).parent / "systems" / "split.yaml"
 
 
 def wait_until(fn: Any, timeout: float, period: float = 0.1) -> Any:
-    """Call ``fn`` until it returns something truthy (returned) or ``timeout`` (None)."""
-    deadline = time.monotonic() + timeout
-    while True:
-        got = fn()
-        if got:
-            return got
-        if time.monotonic() >= deadline:
-            return None
-        time.sleep(period)
+    """:func:`sugarcoat.testing.wait_until` polling every ``period`` s (these predicates
+    start ``sugar`` verbs or read files: no tighter loop)."""
+    return testing.wait_until(fn, timeout, period)
 
 
 def trace_records(path: Path) -> list[dict[str, Any]]:
