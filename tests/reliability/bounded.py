@@ -4,12 +4,17 @@
 address-space cap (so a regression cannot eat the machine), kills the whole group at the
 deadline, and reads the child's peak RSS from ``wait4``. The test then asserts both bounds:
 the harness, not the wall clock of the test runner, says how long and how big it was.
+
+The command is started by a small trampoline (a bare ``python -I -S``) that forks and
+execs it and reports the ``wait4`` figures of that grandchild. Measured on the direct child
+of the test process, ``ru_maxrss`` would include the RSS of the test process itself at the
+fork (the kernel keeps the high-water mark of the address space the child had before its
+``exec``): a 300 MB pytest worker made a 81 MB ``sugar validate`` read as 305 MB.
 """
 
 from __future__ import annotations
 
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -52,8 +57,33 @@ class Bounded:
         assert "Traceback" not in self.stderr + self.stdout, self.stderr[-3000:]
 
 
-def _limit() -> None:
-    resource.setrlimit(resource.RLIMIT_AS, (_AS_CAP, _AS_CAP))
+#: forks and execs argv[3:] with the address-space cap argv[2]; writes "utime stime maxrss"
+#: of it to fd argv[1]; exits as it did (a signal death is passed on as the same signal)
+_TRAMPOLINE = """
+import os, resource, signal, sys
+report, cap, argv = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3:]
+pid = os.fork()
+if pid == 0:
+    os.close(report)
+    resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+    try:
+        os.execv(argv[0], argv)
+    finally:
+        os._exit(127)
+while True:
+    try:
+        _, status, ru = os.wait4(pid, 0)
+        break
+    except InterruptedError:
+        continue
+os.write(report, f"{ru.ru_utime} {ru.ru_stime} {ru.ru_maxrss}".encode())
+os.close(report)
+if os.WIFSIGNALED(status):
+    sig = os.WTERMSIG(status)
+    signal.signal(sig, signal.SIG_DFL)
+    os.kill(os.getpid(), sig)
+os._exit(os.waitstatus_to_exitcode(status))
+"""
 
 
 def run_bounded(argv: list[str], *, timeout: float, stdin: Any = subprocess.DEVNULL,
@@ -71,8 +101,15 @@ def run_bounded(argv: list[str], *, timeout: float, stdin: Any = subprocess.DEVN
         env: environment (default: inherited).
     """
     start = time.monotonic()
-    proc = subprocess.Popen(argv, stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            cwd=cwd, env=env, start_new_session=True, preexec_fn=_limit)
+    report_r, report_w = os.pipe()
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-I", "-S", "-c", _TRAMPOLINE, str(report_w), str(_AS_CAP),
+             *argv],
+            stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=cwd, env=env,
+            start_new_session=True, pass_fds=(report_w,))
+    finally:
+        os.close(report_w)
     out: dict[str, bytes] = {}
 
     def drain(name: str, stream: IO[bytes]) -> None:
@@ -114,8 +151,14 @@ def run_bounded(argv: list[str], *, timeout: float, stdin: Any = subprocess.DEVN
             pass
     for t in threads:
         t.join(timeout=5)
+    with os.fdopen(report_r, "rb") as fh:
+        report = fh.read().split()
+    if len(report) == 3:  # the command's own figures (none if killed at the deadline)
+        cpu, rss_kb = float(report[0]) + float(report[1]), float(report[2])
+    else:
+        cpu, rss_kb = usage.ru_utime + usage.ru_stime, float(usage.ru_maxrss)
     return Bounded(returncode=proc.returncode,
                    stdout=out.get("out", b"").decode("utf-8", "replace"),
                    stderr=out.get("err", b"").decode("utf-8", "replace"),
-                   seconds=seconds, cpu_seconds=usage.ru_utime + usage.ru_stime,
-                   rss_mb=usage.ru_maxrss / 1024, timed_out=timed_out)
+                   seconds=seconds, cpu_seconds=cpu, rss_mb=rss_kb / 1024,
+                   timed_out=timed_out)

@@ -97,7 +97,9 @@ def test_a_topic_carrying_an_image_shows_a_picture(page: Any, peer: Any) -> None
 
     def shown() -> bool:
         peer.send_image(8, 6)
-        return img.count() > 0 and img.evaluate("i => i.complete && i.naturalWidth") == 8
+        # Both sizes in one evaluation: the page swaps in the next picture as new
+        # messages arrive, and a picture still loading has no natural size yet.
+        return img.count() > 0 and img.evaluate(
+            "i => i.complete ? [i.naturalWidth, i.naturalHeight] : null") == [8, 6]
 
-    assert wait_until(shown, 20.0, 0.3), "no picture of the camera topic"
-    assert img.evaluate("i => i.naturalHeight") == 6
+    assert wait_until(shown, 20.0, 0.3), "no 8x6 picture of the camera topic"
