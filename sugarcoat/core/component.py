@@ -336,6 +336,11 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
         self._event_actions.append((event, actions))
 
     # --- lifecycle -----------------------------------------------------------------------
+    @property
+    def transition_retry(self) -> TransitionRetry:
+        """The retries of a failed configure/activate (``outcome``, ``failures``)."""
+        return self._retry
+
     def _transition(self, name: str, steps: Any) -> TransitionCallbackReturn:
         try:
             steps()

@@ -50,8 +50,7 @@ class TransitionRetry:
         c.health_status.set_fail_component([c.get_name()], msg=text)
         count = self._failures.get(name, 0) + 1
         self._failures[name] = count
-        limit = int(getattr(c, "transition_retries", 0) or 0)
-        if count > limit:
+        if count > self._limit():
             c.get_logger().error(f"{name} failed {count} times: no more retries")
             return
         period = 1.0 / max(float(c.config.fallback_rate), 1e-3)
@@ -59,6 +58,24 @@ class TransitionRetry:
             self._cancel()
             self._pending = name
             self._timer = c.create_timer(period, self._retry, callback_group=c.callback_group)
+
+    def failures(self, name: str) -> int:
+        """Failed attempts of ``name`` since its last success."""
+        return self._failures.get(name, 0)
+
+    def outcome(self, name: str) -> str | None:
+        """After a failed ``name``: ``"retrying"`` (a retry will come) or ``"gave_up"``.
+
+        None when ``name`` has not failed since its last success, or is never retried.
+        """
+        count = self._failures.get(name, 0)
+        limit = self._limit()
+        if count == 0 or limit <= 0:
+            return None
+        return "retrying" if count <= limit else "gave_up"
+
+    def _limit(self) -> int:
+        return int(getattr(self._c, "transition_retries", 0) or 0)
 
     def succeeded(self, name: str) -> None:
         """``name`` succeeded: reset its count, clear the failure it reported."""

@@ -27,6 +27,7 @@ from sugarcoat.launch.lifecycle_driver import RemoteDriver
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
+from sugarcoat.launch.retry_wait import RemoteRetries, class_retries
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 from sugarcoat.launch.supervisor import Supervisor
 
@@ -149,6 +150,8 @@ class ProcessesBackend:
               abort: Any = None) -> dict[str, float]:
         """Spawn every child at once, then configure/activate in dependency order."""
         targets = graph.closure(to_activate)
+        retries = RemoteRetries(  # before the spawn: it counts what the children report
+            self.driver, lambda n: class_retries(self.specs[n].component_type))
         self.supervisor.start_all()
 
         def check() -> LaunchError | None:
@@ -166,7 +169,7 @@ class ProcessesBackend:
             self.supervisor.mark_running(name)
 
         reached = bring_up(graph, self.driver, list(targets), timeout, abort=check,
-                           on_active=running)
+                           on_active=running, retries=retries)
         for name in graph.names:
             if name not in targets:
                 self.wanted[name] = "inactive"

@@ -3,7 +3,9 @@
 Bring-up: every component is configured at once; a component is activated as soon as it
 is INACTIVE and all its ``depends_on`` are ACTIVE (no level barriers: independent chains
 come up concurrently). Readiness is the state the component reports through the driver,
-never a sleep. One deadline covers the whole bring-up.
+never a sleep. One deadline covers the whole bring-up. A failed configure/activate that the
+component retries by itself (:mod:`sugarcoat.launch.retry_wait`) is waited out: its
+success continues the bring-up, its give-up fails it.
 
 Shutdown: a component is taken down (deactivate → cleanup → shutdown) once every component
 that depends on it is down — the reverse of the bring-up order — again concurrently where
@@ -22,6 +24,7 @@ from typing import Any
 from sugarcoat.errors import ActivationTimeoutError, LaunchError
 from sugarcoat.launch.lifecycle_driver import LifecycleDriver
 from sugarcoat.launch.ordering import DependencyGraph
+from sugarcoat.launch.retry_wait import RetryWatch
 
 __all__ = ["bring_up", "take_down", "shut_down"]
 
@@ -38,6 +41,7 @@ def bring_up(
     timeout: float,
     abort: Callable[[], LaunchError | None] | None = None,
     on_active: Callable[[str], None] | None = None,
+    retries: RetryWatch | None = None,
 ) -> dict[str, float]:
     """Configure every component of ``graph``, activate ``to_activate`` in order.
 
@@ -50,6 +54,9 @@ def bring_up(
         abort: polled while waiting; a returned error ends the bring-up with it (e.g. a
             component process exited, or a signal arrived).
         on_active: called with each component's name once it is ACTIVE.
+        retries: after a failed configure/activate, whether the component retries it by
+            itself (:mod:`sugarcoat.launch.retry_wait`): the bring-up then waits for the
+            outcome (within ``timeout``) instead of failing at once.
 
     Returns:
         ``{name: monotonic time it reached its target state}``.
@@ -58,7 +65,8 @@ def bring_up(
         ActivationTimeoutError: a component did not reach its target state in time; the
             error names the first such component whose dependencies were ready, and the
             state it was stuck in.
-        LaunchError: a transition failed, or ``abort`` returned an error.
+        LaunchError: a transition failed (after the component's own retries, if any), or
+            ``abort`` returned an error.
     """
     targets = graph.closure(to_activate)
     deadline = time.monotonic() + timeout
@@ -66,6 +74,7 @@ def bring_up(
     phase: dict[str, str] = dict.fromkeys(graph.names, "configuring")
     futures: dict[str, tuple[str, Future[bool]]] = {}
     reached: dict[str, float] = {}
+    retrying: dict[str, str] = {}  # name -> the transition it retries by itself
 
     def notify(_f: Any) -> None:
         with wake:
@@ -76,6 +85,17 @@ def bring_up(
         fut = driver.transition(name, label, timeout=remaining)
         futures[name] = (label, fut)
         fut.add_done_callback(notify)
+
+    def reached_goal(name: str, label: str) -> None:
+        if label == "configure":
+            phase[name] = "inactive"
+            if name not in targets:
+                reached[name] = time.monotonic()
+        else:
+            phase[name] = "active"
+            reached[name] = time.monotonic()
+            if on_active is not None:
+                on_active(name)
 
     for name in graph.order():
         submit(name, "configure")
@@ -90,21 +110,21 @@ def bring_up(
                 raise LaunchError(
                     f"component {name!r} failed to {label}: {exc}", path=f"components.{name}"
                 ) from exc
-            if not ok:
-                raise LaunchError(
-                    f"component {name!r} failed to {label} (state: {driver.state(name)})",
-                    path=f"components.{name}",
-                    hint="see the component's log for the reason",
-                )
-            if label == "configure":
-                phase[name] = "inactive"
-                if name not in targets:
-                    reached[name] = time.monotonic()
+            if ok:
+                reached_goal(name, label)
+            elif retries is not None and retries.outcome(name, label) == "retrying":
+                retrying[name] = label  # it tries again by itself: wait for the outcome
             else:
-                phase[name] = "active"
-                reached[name] = time.monotonic()
-                if on_active is not None:
-                    on_active(name)
+                raise _failed(name, label, driver, retries)
+        for name, label in list(retrying.items()):
+            state = driver.state(name)
+            if state == "active" or (label == "configure" and state == "inactive"):
+                del retrying[name]
+                reached_goal(name, label)
+                if label == "configure" and state == "active" and name in targets:
+                    reached_goal(name, "activate")  # healed straight to ACTIVE
+            elif retries is None or retries.outcome(name, label) != "retrying":
+                raise _failed(name, label, driver, retries)
         active = {n for n, p in phase.items() if p == "active"}
         for name in graph.order():
             if (
@@ -122,10 +142,21 @@ def bring_up(
                 raise err
         now = time.monotonic()
         if now >= deadline:
-            raise _timeout_error(graph, driver, phase, targets, timeout)
+            raise _timeout_error(graph, driver, phase, targets, timeout, retrying)
         with wake:
             if not any(f.done() for _, f in futures.values()):
                 wake.wait(timeout=min(0.05, deadline - now))
+
+
+def _failed(name: str, label: str, driver: LifecycleDriver,
+            retries: RetryWatch | None) -> LaunchError:
+    attempts = retries.attempts(name, label) if retries is not None else 0
+    tried = f" after {attempts} attempts" if attempts > 1 else ""
+    return LaunchError(
+        f"component {name!r} failed to {label}{tried} (state: {driver.state(name)})",
+        path=f"components.{name}",
+        hint="see the component's log for the reason",
+    )
 
 
 def _timeout_error(
@@ -134,6 +165,7 @@ def _timeout_error(
     phase: dict[str, str],
     targets: set[str],
     timeout: float,
+    retrying: dict[str, str] | None = None,
 ) -> ActivationTimeoutError:
     active = {n for n, p in phase.items() if p == "active"}
     stuck = [n for n in graph.order() if phase[n] != ("active" if n in targets else "inactive")]
@@ -150,6 +182,8 @@ def _timeout_error(
         f"component {culprit!r} is not ACTIVE after {timeout:g} s "
         f"(stuck in state {state!r})"
     )
+    if retrying and culprit in retrying:
+        msg += f" while retrying its failed {retrying[culprit]}"
     if waiting:
         msg += f"; also not ready: {', '.join(waiting)}"
     return ActivationTimeoutError(

@@ -23,6 +23,7 @@ from sugarcoat.launch.executors import ExecutorPool
 from sugarcoat.launch.lifecycle_driver import LocalDriver
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
+from sugarcoat.launch.retry_wait import LocalRetries
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 
 __all__ = ["ThreadsBackend"]
@@ -138,7 +139,8 @@ class ThreadsBackend:
         """Spin every node, then configure/activate in order."""
         for name in graph.names:
             self.pool.add(self.nodes[name], name)
-        return bring_up(graph, self.driver, to_activate, timeout, abort=abort)
+        return bring_up(graph, self.driver, to_activate, timeout, abort=abort,
+                        retries=LocalRetries(self.driver.node))
 
     def stop(self, graph: DependencyGraph, grace: float,
              escalated: threading.Event | None = None) -> list[str]:

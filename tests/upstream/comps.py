@@ -54,3 +54,29 @@ class Talker(BaseComponent):
 def shout(data: str) -> str:
     """A publisher preprocessor (module-level: usable in processes mode)."""
     return data.upper() + "!"
+
+
+@define(kw_only=True)
+class FailsConfig(BaseComponentConfig):
+    fail_configure: int = field(default=0)  # the first N configures raise
+    fail_activate: int = field(default=0)  # the first N activates raise
+
+
+class FailsFirst(BaseComponent):
+    """``configure``/``activate`` raise the first ``fail_*`` times (counted in-process)."""
+
+    def __init__(self, component_name: str, config: FailsConfig | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(component_name, config=config, **kwargs)
+        self.tries = {"configure": 0, "activate": 0}
+
+    def _attempt(self, hook: str) -> None:
+        self.tries[hook] += 1
+        if self.tries[hook] <= getattr(self.config, f"fail_{hook}"):
+            raise RuntimeError(f"{hook} attempt {self.tries[hook]} fails")
+
+    def custom_on_configure(self) -> None:
+        self._attempt("configure")
+
+    def custom_on_activate(self) -> None:
+        self._attempt("activate")
