@@ -42,6 +42,7 @@ from sugarcoat.limits import (
     check_seconds,
 )
 from sugarcoat.logs import LOG_LEVELS, log_at
+from sugarcoat.protocol import lifecycle
 
 __all__ = [
     "SYSTEM_ACTIONS",
@@ -253,14 +254,22 @@ def send_action_goal(server_name: str, server_type: Any, request_msg: Any = None
 # ----------------------------------------------------------------------- lifecycle
 
 
-def _ensure_active(ctx: ActionContext, component: str, timeout: float | None) -> bool:
-    state = ctx.get_state(component, timeout)
-    if state == "active":
+def _run_lifecycle(ctx: ActionContext, goal: str, component: str, timeout: float | None,
+                   wait_time: float | None = None) -> bool:
+    """Plan ``goal`` (start|stop|restart) from the component's state and run it over its
+    lifecycle services; a refused transition raises."""
+    def step(label: str) -> bool:
+        if not ctx.change_state(component, label, timeout):
+            raise ActionError(f"{component} refused to {label}", path=component)
         return True
-    if state == "unconfigured" and not ctx.change_state(component, "configure", timeout):
-        raise ActionError(f"{component} refused to configure", path=component)
-    if not ctx.change_state(component, "activate", timeout):
-        raise ActionError(f"{component} refused to activate", path=component)
+
+    def wait() -> bool:
+        if wait_time:
+            time.sleep(wait_time)  # asked for by the user, in an action worker thread
+        return False
+
+    if not lifecycle.execute(goal, lambda: ctx.get_state(component, timeout), step, wait):
+        raise ActionError(f"{component} cannot {goal} (it is finalized)", path=component)
     return True
 
 
@@ -268,18 +277,14 @@ def _ensure_active(ctx: ActionContext, component: str, timeout: float | None) ->
 def _start(ctx: ActionContext, component: str, timeout: float | None = None) -> bool:
     if ctx.emit("start", component):
         return True
-    return _ensure_active(ctx, component, timeout)
+    return _run_lifecycle(ctx, "start", component, timeout)
 
 
 @system_action("stop")
 def _stop(ctx: ActionContext, component: str, timeout: float | None = None) -> bool:
     if ctx.emit("stop", component):
         return True
-    if ctx.get_state(component, timeout) != "active":
-        return True
-    if not ctx.change_state(component, "deactivate", timeout):
-        raise ActionError(f"{component} refused to deactivate", path=component)
-    return True
+    return _run_lifecycle(ctx, "stop", component, timeout)
 
 
 @system_action("restart")
@@ -287,12 +292,7 @@ def _restart(ctx: ActionContext, component: str, timeout: float | None = None,
              wait_time: float | None = None) -> bool:
     if ctx.emit("restart", component, {"wait_time": wait_time} if wait_time else None):
         return True
-    if ctx.get_state(component, timeout) == "active" and not ctx.change_state(
-            component, "deactivate", timeout):
-        raise ActionError(f"{component} refused to deactivate", path=component)
-    if wait_time:
-        time.sleep(wait_time)  # asked for by the user, in an action worker thread
-    return _ensure_active(ctx, component, timeout)
+    return _run_lifecycle(ctx, "restart", component, timeout, wait_time)
 
 
 @_factory(_start)

@@ -8,7 +8,9 @@ verb     target                   what it does
 ======== ======================== =========================================================
 start    COMPONENT                configure + activate (a component that gave up respawns)
 stop     COMPONENT                deactivate
-restart  COMPONENT                deactivate + activate (processes: a dead process respawns)
+restart  COMPONENT                deactivate + activate (processes: a dead process respawns);
+                                  ``args_json`` may be ``{"wait_time": SECONDS}`` (bounded
+                                  by ``limits.MAX_WAIT_S``): the wait between the two
 call     COMPONENT.ACTION         run the ``@component_action`` over ExecuteMethod with the
                                   keyword arguments of ``args_json`` (a JSON object); the
                                   result is the action's result, as JSON
@@ -28,6 +30,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from sugarcoat.control.names import MAX_PAYLOAD, did_you_mean
+from sugarcoat.limits import MAX_WAIT_S, LimitError, check_seconds
 
 __all__ = ["Commands", "CommandResult", "LIFECYCLE_TIMEOUT"]
 
@@ -48,6 +51,26 @@ class CommandResult:
 
 def _fail(text: str) -> CommandResult:
     return CommandResult(False, error=text)
+
+
+def _wait_time(verb: str, args_json: str) -> float | CommandResult:
+    """The ``wait_time`` of a restart's arguments (0 when none), or the refusal."""
+    if not args_json.strip():
+        return 0.0
+    try:
+        args = json.loads(args_json)
+    except ValueError as exc:
+        return _fail(f"{verb} arguments are not JSON: {exc}")
+    if not isinstance(args, dict) or (args and (verb != "restart" or set(args) != {"wait_time"})):
+        return _fail(f"{verb} takes no arguments" if verb != "restart"
+                     else 'restart takes only {"wait_time": SECONDS}')
+    if not args:
+        return 0.0
+    try:
+        return check_seconds(args["wait_time"], what="restart wait_time", maximum=MAX_WAIT_S,
+                             path="wait_time")
+    except LimitError as exc:
+        return _fail(str(exc))
 
 
 class Commands:
@@ -126,7 +149,7 @@ class Commands:
             self.launcher.request_shutdown()
             return CommandResult(True, "true")
         if verb in ("start", "stop", "restart"):
-            return self._lifecycle(verb, target)
+            return self._lifecycle(verb, target, args_json)
         if verb == "call":
             return self._call(target, args_json)
         if verb == "set":
@@ -142,14 +165,21 @@ class Commands:
         return _fail(f"no component {name!r} in system {self.launcher.name!r}"
                      + did_you_mean(name, self.component_names()))
 
-    def _lifecycle(self, verb: str, target: str) -> CommandResult:
+    def _lifecycle(self, verb: str, target: str, args_json: str = "") -> CommandResult:
         if self._component(target) is None:
             return self._unknown_component(target)
+        wait = _wait_time(verb, args_json)
+        if isinstance(wait, CommandResult):
+            return wait
         backend = self.launcher.backend
         if backend is None:
             return _fail("the system is not running")
         timeout = min(LIFECYCLE_TIMEOUT, 2 * float(self.launcher.activation_timeout) + 1.0)
-        fut = backend.request(target, verb)
+        if wait:
+            fut = backend.request(target, verb, wait_time=wait)
+            timeout += wait
+        else:
+            fut = backend.request(target, verb)
         try:
             ok = bool(fut.result(timeout=timeout))
         except TimeoutError:

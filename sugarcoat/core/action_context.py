@@ -22,6 +22,7 @@ from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
 from sugarcoat.errors import ActionError
+from sugarcoat.protocol.lifecycle import TRANSITION_IDS
 
 if TYPE_CHECKING:
     from sugarcoat.io.publisher import Publisher
@@ -32,8 +33,6 @@ CURRENT_EVENT: contextvars.ContextVar[str | None] = contextvars.ContextVar(
     "sugarcoat_current_event", default=None
 )
 """The name of the event whose actions run in this thread (set by the dispatcher)."""
-
-_TRANSITIONS = {"configure": 1, "cleanup": 2, "activate": 3, "deactivate": 4}
 
 
 def import_interface(spec: Any, kind: str = "srv") -> type:
@@ -275,10 +274,10 @@ class ActionContext:
         """Request a lifecycle transition (``configure``/``activate``/... or its id)."""
         from lifecycle_msgs.srv import ChangeState
 
-        tid = _TRANSITIONS.get(transition) if isinstance(transition, str) else int(transition)
+        tid = TRANSITION_IDS.get(transition) if isinstance(transition, str) else int(transition)
         if tid is None:
             raise ActionError(f"unknown lifecycle transition {transition!r}",
-                              expected=sorted(_TRANSITIONS), got=transition)
+                              expected=sorted(TRANSITION_IDS), got=transition)
         req = ChangeState.Request()
         req.transition.id = tid
         res = self.call_service(ChangeState, f"{component}/change_state", req, timeout)

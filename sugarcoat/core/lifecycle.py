@@ -15,24 +15,17 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from lifecycle_msgs.msg import State, Transition
 from rclpy.lifecycle import TransitionCallbackReturn
 
 from sugarcoat.config import BaseAttrs, deep_merge, structure
 from sugarcoat.errors import ComponentError, ConfigError
 from sugarcoat.limits import MAX_WAIT_S, check_seconds
+from sugarcoat.protocol.lifecycle import TRANSITION_IDS, execute
 from sugarcoat.utils import component_action
 
 from .parameters import nest_name
 
-__all__ = ["LifecycleActions", "STATE_LABELS"]
-
-STATE_LABELS = {
-    State.PRIMARY_STATE_UNCONFIGURED: "unconfigured",
-    State.PRIMARY_STATE_INACTIVE: "inactive",
-    State.PRIMARY_STATE_ACTIVE: "active",
-    State.PRIMARY_STATE_FINALIZED: "finalized",
-}
+__all__ = ["LifecycleActions"]
 
 
 class LifecycleActions:
@@ -86,8 +79,9 @@ class LifecycleActions:
         """The lifecycle_msgs State id of the current state."""
         return int(self._state_machine.current_state[0])
 
-    def _trigger(self: Any, transition_id: int) -> bool:
-        """Run one transition by id; False (logged) if it is invalid or fails."""
+    def _trigger(self: Any, transition: int | str) -> bool:
+        """Run one transition by id or generic label; False (logged) if invalid or failing."""
+        transition_id = TRANSITION_IDS[transition] if isinstance(transition, str) else transition
         with self._transition_lock:
             try:
                 ret = self._LifecycleNodeMixin__change_state(transition_id)
@@ -135,20 +129,13 @@ class LifecycleActions:
     def start(self: Any) -> bool:
         """Bring the component to ACTIVE (configuring it first if needed)."""
         with self._transition_lock:
-            if self.lifecycle_state == "unconfigured":
-                if not self._trigger(Transition.TRANSITION_CONFIGURE):
-                    return False
-            if self.lifecycle_state == "inactive":
-                return self._trigger(Transition.TRANSITION_ACTIVATE)
-            return self.lifecycle_state == "active"
+            return execute("start", lambda: self.lifecycle_state, self._trigger)
 
     @component_action
     def stop(self: Any) -> bool:
         """Bring an ACTIVE component to INACTIVE (True if it is not active already)."""
         with self._transition_lock:
-            if self.lifecycle_state == "active":
-                return self._trigger(Transition.TRANSITION_DEACTIVATE)
-            return self.lifecycle_state in ("inactive", "unconfigured")
+            return execute("stop", lambda: self.lifecycle_state, self._trigger)
 
     def interrupt_waits(self: Any) -> None:
         """End a :meth:`restart` wait now (it then does not activate): used at shutdown."""

@@ -27,13 +27,12 @@ from sugarcoat.core.action import Action, ActionContext
 from sugarcoat.core.event import Event
 from sugarcoat.core.event_watcher import EventWatcher
 from sugarcoat.core.trace import TraceRecorder, TraceSink
+from sugarcoat.protocol.lifecycle import state_label
 
 __all__ = ["ComponentState", "Monitor", "STATUS_QOS"]
 
 STATUS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 """QoS of the ``<component>/status`` subscriptions (reliable, volatile, depth 10)."""
-
-_STATE_LABELS = {0: "unknown", 1: "unconfigured", 2: "inactive", 3: "active", 4: "finalized"}
 
 
 class ComponentState:
@@ -66,7 +65,7 @@ class ComponentState:
     @property
     def lifecycle_label(self) -> str:
         """``unconfigured``, ``inactive``, ``active``, ``finalized`` or ``unknown``."""
-        return _STATE_LABELS.get(self.lifecycle_state or 0, "unknown")
+        return state_label(self.lifecycle_state, primary_only=True)
 
     @property
     def is_healthy(self) -> bool:

@@ -17,6 +17,7 @@ over the control plane (:mod:`sugarcoat.control.peers`):
 
 from __future__ import annotations
 
+import json
 import logging
 import threading
 from collections.abc import Iterable, Mapping, Sequence
@@ -168,8 +169,9 @@ class HostShare:
         return rows
 
     # --- lifecycle across hosts -----------------------------------------------------------
-    def remote_lifecycle(self, component: str, kind: str) -> bool:
-        """Send ``kind`` (start|stop|restart) for ``component`` to the host that runs it.
+    def remote_lifecycle(self, component: str, kind: str, wait_time: float = 0.0) -> bool:
+        """Send ``kind`` (start|stop|restart) for ``component`` to the host that runs it
+        (a restart's ``wait_time``, already checked, goes with it).
 
         Returns:
             whether the component belongs to another host (the request was sent).
@@ -191,7 +193,7 @@ class HostShare:
             self._clients[name] = client
         req = ControlCommand.Request()
         req.target = component
-        req.args_json = ""
+        req.args_json = json.dumps({"wait_time": wait_time}) if wait_time else ""
         fut = client.call_async(req)
 
         def done(f: Any) -> None:

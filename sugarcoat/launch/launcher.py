@@ -380,13 +380,6 @@ class Launcher:
         self._consumer.start()
 
     def _handle_lifecycle(self, event: Any) -> None:
-        backend = self._backend
-        if backend is None or event.component not in (self._graph.names if self._graph else []):
-            if self._share is not None and self._share.remote_lifecycle(event.component,
-                                                                         event.kind):
-                return
-            _log.warning("internal event for unknown component: %r", event)
-            return
         wait = (event.payload or {}).get("wait_time") if event.kind == "restart" else None
         if wait:
             try:  # the same bound as the component's own restart (a peer may emit it too)
@@ -394,6 +387,14 @@ class Launcher:
             except LimitError as exc:
                 _log.error("restart of %s refused: %s", event.component, exc)
                 return
+        backend = self._backend
+        if backend is None or event.component not in (self._graph.names if self._graph else []):
+            if self._share is not None and self._share.remote_lifecycle(
+                    event.component, event.kind, wait or 0.0):
+                return
+            _log.warning("internal event for unknown component: %r", event)
+            return
+        if wait:
             fut = backend.request(event.component, event.kind, wait_time=wait)
         else:
             fut = backend.request(event.component, event.kind)

@@ -25,55 +25,21 @@ from dataclasses import dataclass
 from typing import Any
 
 from sugarcoat.errors import LifecycleError
+from sugarcoat.protocol.lifecycle import (
+    SHUTDOWN_FROM,
+    STATE_LABELS,
+    TRANSITION_GOAL,
+    TRANSITION_IDS,
+    TRANSITION_START,
+    TRANSITIONS,
+)
 
 __all__ = [
     "LifecycleDriver",
     "LocalDriver",
     "RemoteDriver",
-    "TRANSITIONS",
-    "STATE_LABELS",
     "Heartbeat",
 ]
-
-# transition label -> lifecycle_msgs/Transition id (the generic ones; shutdown is resolved
-# from the current state)
-TRANSITIONS: dict[str, int] = {
-    "configure": 1,
-    "cleanup": 2,
-    "activate": 3,
-    "deactivate": 4,
-    "shutdown": -1,
-}
-_SHUTDOWN_FROM = {"unconfigured": 5, "inactive": 6, "active": 7}
-_STARTS = {
-    "configure": "unconfigured",
-    "cleanup": "inactive",
-    "activate": "inactive",
-    "deactivate": "active",
-}
-_GOALS = {
-    "configure": "inactive",
-    "cleanup": "unconfigured",
-    "activate": "active",
-    "deactivate": "inactive",
-    "shutdown": "finalized",
-}
-
-# lifecycle_msgs/State ids -> labels (primary and transition states)
-STATE_LABELS: dict[int, str] = {
-    0: "unknown",
-    1: "unconfigured",
-    2: "inactive",
-    3: "active",
-    4: "finalized",
-    10: "configuring",
-    11: "cleaningup",
-    12: "shuttingdown",
-    13: "activating",
-    14: "deactivating",
-    15: "errorprocessing",
-}
-
 
 class LifecycleDriver:
     """Common interface of the drivers."""
@@ -139,7 +105,7 @@ class LocalDriver(LifecycleDriver):
             if label == "shutdown":
                 if current == "finalized":
                     return True
-                if current not in _SHUTDOWN_FROM:
+                if current not in SHUTDOWN_FROM:
                     return False
                 fn: Callable[[], Any] = node.trigger_shutdown
             else:
@@ -333,24 +299,24 @@ class RemoteDriver(LifecycleDriver):
 
         _check_label(label)
         deadline = time.monotonic() + timeout
-        goal = _GOALS[label]
+        goal = TRANSITION_GOAL[label]
         client = self._clients[name][0]
         if not self.wait_ready(name, timeout):
             return False
         if self.state(name) == "unknown" and self.wait_alive(name, timeout) is None:
             return False
-        tid = TRANSITIONS[label]
-        start_state = _STARTS.get(label, "unknown")
+        tid = TRANSITION_IDS.get(label, -1)
+        start_state = TRANSITION_START.get(label, "unknown")
         if label == "shutdown":
             current = self.state(name)
-            if current not in _SHUTDOWN_FROM and current != goal:
+            if current not in SHUTDOWN_FROM and current != goal:
                 current = self.wait_alive(name, min(2.0, max(0.0, deadline - time.monotonic())),
                                           period=0.25)
             if current == goal:
                 return True
-            if current not in _SHUTDOWN_FROM:
+            if current not in SHUTDOWN_FROM:
                 return False
-            tid = _SHUTDOWN_FROM[current]
+            tid = SHUTDOWN_FROM[current]
             start_state = current
         while time.monotonic() < deadline and not self._closed.is_set():
             req = ChangeState.Request()

@@ -30,6 +30,7 @@ from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
 from sugarcoat.launch.retry_wait import RemoteRetries, class_retries
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 from sugarcoat.launch.supervisor import Supervisor
+from sugarcoat.protocol import lifecycle
 
 __all__ = ["ProcessesBackend"]
 
@@ -262,24 +263,21 @@ class ProcessesBackend:
             done.set_result(True)
             return done
 
+        def step(label: str) -> bool:
+            if label == "deactivate":
+                self.supervisor.expect_heartbeat(name, False)
+            return self.driver.transition_now(name, label, self.activation_timeout)
+
         def run() -> bool:
-            state = self.driver.get_state_now(name, 1.0) or self.driver.state(name)
-            t = self.activation_timeout
+            # the first state is asked of the component; after a wait the followed one
+            asked = [self.driver.get_state_now(name, 1.0) or self.driver.state(name)]
             if kind == "stop":
                 self.supervisor.expect_heartbeat(name, False)
                 self.wanted[name] = "inactive"
-                return state != "active" or self.driver.transition_now(name, "deactivate", t)
-            if kind == "restart" and state == "active":
-                self.supervisor.expect_heartbeat(name, False)
-                if not self.driver.transition_now(name, "deactivate", t):
-                    return False
-                state = "inactive"
-            if kind == "restart" and wait_time > 0 and self._stopping.wait(wait_time):
-                return False
-            if state == "unconfigured" and not self.driver.transition_now(name, "configure", t):
-                return False
-            ok = state == "active" or self.driver.transition_now(name, "activate", t)
-            if ok:
+            ok = lifecycle.execute(
+                kind, lambda: asked.pop() if asked else self.driver.state(name), step,
+                lambda: wait_time > 0 and self._stopping.wait(wait_time))
+            if ok and kind != "stop":
                 self.wanted[name] = "active"
                 self.supervisor.mark_running(name)
             return ok

@@ -25,6 +25,7 @@ from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
 from sugarcoat.launch.retry_wait import LocalRetries
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
+from sugarcoat.protocol import lifecycle
 
 __all__ = ["ThreadsBackend"]
 
@@ -207,19 +208,10 @@ class ThreadsBackend:
         ``wait_time`` s between deactivate and activate (ended, without activating, when
         the backend stops)."""
         def run() -> bool:
-            state = self.driver.state(name)
-            if kind == "stop":
-                return state != "active" or self.driver.transition_now(name, "deactivate")
-            if kind == "restart" and state == "active":
-                if not self.driver.transition_now(name, "deactivate"):
-                    return False
-                state = "inactive"
-            if kind == "restart" and wait_time > 0 and self._stopping.wait(wait_time):
-                return False
-            if state == "unconfigured" and not self.driver.transition_now(name, "configure"):
-                return False
-            return self.driver.state(name) == "active" or self.driver.transition_now(
-                name, "activate")
+            return lifecycle.execute(
+                kind, lambda: self.driver.state(name),
+                lambda step: self.driver.transition_now(name, step),
+                lambda: wait_time > 0 and self._stopping.wait(wait_time))
 
         return self.driver._pool.submit(run)
 

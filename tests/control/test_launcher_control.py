@@ -73,3 +73,28 @@ def test_the_server_answers_commands_in_process() -> None:
     finally:
         la.stop()
     assert la.control is None
+
+
+def test_a_restart_command_honours_and_bounds_its_wait_time() -> None:
+    """Regression: the restart verb dropped ``wait_time`` (a share's cross-host restart
+    from a fallback or event sends it there), restarting at once."""
+    la = Launcher(name="wait_case", activation_timeout=20.0)
+    la.add_pkg([spec("wc_a")])
+    la.start()
+    try:
+        server = la.control
+        for bad, why in (('{"wait_time": -1}', "wait_time"), ('{"wait_time": 1e9}', "wait_time"),
+                         ('{"wait_time": NaN}', "wait_time"), ('{"wait": 1}', "only"),
+                         ("[1]", "only"), ("{", "not JSON")):
+            res = server.handle("restart", "wc_a", bad)
+            assert not res.ok and why in res.error, (bad, res.error)
+        assert not server.handle("stop", "wc_a", '{"wait_time": 1}').ok
+        assert la.status()["wc_a"].lifecycle_state == "active"  # nothing was done
+        t0 = time.monotonic()
+        res = server.handle("restart", "wc_a", '{"wait_time": 1.5}')
+        took = time.monotonic() - t0
+        assert res.ok, res.error
+        assert took >= 1.5
+        assert la.status()["wc_a"].lifecycle_state == "active"
+    finally:
+        la.stop()
