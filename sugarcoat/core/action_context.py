@@ -22,6 +22,7 @@ from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
 from sugarcoat.errors import ActionError
+from sugarcoat.protocol.events import InternalEvent
 from sugarcoat.protocol.lifecycle import TRANSITION_IDS
 
 if TYPE_CHECKING:
@@ -341,8 +342,6 @@ class ActionContext:
         """Put an InternalEvent on the Launcher's queue; False when there is none."""
         if self.internal_events is None:
             return False
-        from sugarcoat.launch.internal_events import InternalEvent
-
         self.internal_events.put(InternalEvent(kind, component, payload, CURRENT_EVENT.get()))
         return True
 

@@ -47,6 +47,7 @@ import attrs
 
 from sugarcoat.errors import FallbackError
 from sugarcoat.logs import log_at
+from sugarcoat.protocol.health import FALLBACK_BY_LEVEL
 
 from .status import Status
 
@@ -335,7 +336,7 @@ class FallbackRunner:
         callback_group: for the timer.
     """
 
-    LEVEL_BY_STATUS = {1: "on_algorithm_fail", 2: "on_component_fail", 3: "on_system_fail"}
+    LEVEL_BY_STATUS = FALLBACK_BY_LEVEL
 
     def __init__(
         self,

@@ -14,15 +14,9 @@ from typing import Any
 
 from sugarcoat_interfaces.msg import ComponentStatus
 
-__all__ = ["Status", "StatusPublisher", "LEVEL_NAMES"]
+from sugarcoat.protocol.health import LEVEL_NAMES
 
-LEVEL_NAMES = {
-    ComponentStatus.HEALTHY: "healthy",
-    ComponentStatus.FAILURE_ALGORITHM_LEVEL: "algorithm_failure",
-    ComponentStatus.FAILURE_COMPONENT_LEVEL: "component_failure",
-    ComponentStatus.FAILURE_SYSTEM_LEVEL: "system_failure",
-    ComponentStatus.GENERAL_FAILURE: "general_failure",
-}
+__all__ = ["Status", "StatusPublisher"]
 
 
 class Status:
@@ -89,7 +83,7 @@ class Status:
 
     @property
     def name(self) -> str:
-        """The level as text (``healthy``, ``component_failure`` ...)."""
+        """The level as text (``healthy``, ``component_fail`` ..., see ``protocol.health``)."""
         return LEVEL_NAMES[self._value]
 
     @property

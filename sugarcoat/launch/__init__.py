@@ -15,9 +15,9 @@ _EXPORTS: dict[str, str] = {
     "RestartPolicy": "sugarcoat.launch.policy",
     "ComponentSpec": "sugarcoat.launch.description",
     "DependencyGraph": "sugarcoat.launch.ordering",
-    "InternalEvent": "sugarcoat.launch.internal_events",
-    "InternalEventQueue": "sugarcoat.launch.internal_events",
-    "OnInternalEvent": "sugarcoat.launch.internal_events",
+    "InternalEvent": "sugarcoat.protocol.events",
+    "InternalEventQueue": "sugarcoat.protocol.events",
+    "OnInternalEvent": "sugarcoat.protocol.events",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -244,7 +244,7 @@ class Launcher:
             else DependencyGraph(names, self._depends_on)
         self._claim_system()  # before anything is created: a second launch is refused here
         self._graph = graph
-        from sugarcoat.launch.internal_events import InternalEventQueue
+        from sugarcoat.protocol.events import InternalEventQueue
 
         self._queue = InternalEventQueue()
         try:
@@ -363,18 +363,22 @@ class Launcher:
             return LaunchError("bring-up interrupted by a shutdown request")
         return None
 
-    def _start_consumer(self) -> None:
-        from sugarcoat.launch.internal_events import OnInternalEvent
+    def _event_handlers(self) -> list[Any]:
+        """One handler per internal event kind (``protocol.events.KINDS``)."""
+        from sugarcoat.protocol.events import OnInternalEvent
 
-        handlers = [
+        return [
             OnInternalEvent("start", self._handle_lifecycle),
             OnInternalEvent("stop", self._handle_lifecycle),
             OnInternalEvent("restart", self._handle_lifecycle),
             OnInternalEvent("shutdown", lambda _e: self.request_shutdown()),
         ]
+
+    def _start_consumer(self) -> None:
         queue = self._queue
         self._consumer = threading.Thread(
-            target=queue.run, args=(handlers, self._consumer_stop), name="sugar-events",
+            target=queue.run, args=(self._event_handlers(), self._consumer_stop),
+            name="sugar-events",
             daemon=True,
         )
         self._consumer.start()

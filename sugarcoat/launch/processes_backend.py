@@ -26,11 +26,12 @@ from sugarcoat.launch.executors import ExecutorPool
 from sugarcoat.launch.lifecycle_driver import RemoteDriver
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
-from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
+from sugarcoat.launch.results import ComponentInfo
 from sugarcoat.launch.retry_wait import RemoteRetries, class_retries
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 from sugarcoat.launch.supervisor import Supervisor
 from sugarcoat.protocol import lifecycle
+from sugarcoat.protocol.health import health_name
 
 __all__ = ["ProcessesBackend"]
 
@@ -300,8 +301,7 @@ class ProcessesBackend:
             out[name] = ComponentInfo(
                 name=name,
                 lifecycle_state=state,
-                health=HEALTH_NAMES.get(hb.health, "unknown") if hb.health is not None
-                else "unknown",
+                health=health_name(hb.health),
                 restarts=child.restarts,
                 pid=pid,
                 phase=child.phase,

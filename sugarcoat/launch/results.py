@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-__all__ = ["ComponentInfo", "LaunchResult", "HEALTH_NAMES"]
+__all__ = ["ComponentInfo", "LaunchResult"]
 
 
 @dataclass(frozen=True)
@@ -41,15 +41,6 @@ class ComponentInfo:
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly form."""
         return asdict(self)
-
-
-HEALTH_NAMES = {
-    0: "healthy",
-    1: "algorithm_fail",
-    2: "component_fail",
-    3: "system_fail",
-    4: "general_fail",
-}
 
 
 @dataclass

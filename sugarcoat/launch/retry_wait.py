@@ -24,11 +24,13 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+from sugarcoat.protocol.lifecycle import TRANSITION_GOAL, TRANSITION_START, TRANSITION_THROUGH
+
 __all__ = ["RetryWatch", "LocalRetries", "RemoteRetries", "class_retries"]
 
 _log = logging.getLogger("sugarcoat.launch.retry_wait")
 # the transitional state of a transition, and where a failure of it lands
-_THROUGH = {"configure": ("configuring", "unconfigured"), "activate": ("activating", "inactive")}
+_THROUGH = {t: (TRANSITION_THROUGH[t], TRANSITION_START[t]) for t in ("configure", "activate")}
 
 
 class RetryWatch:
@@ -108,7 +110,7 @@ class RemoteRetries(RetryWatch):
                 if before == through and label == back:
                     key = (name, transition)
                     self._failed[key] = self._failed.get(key, 0) + 1
-                elif label == _GOAL[transition]:
+                elif label == TRANSITION_GOAL[transition]:
                     self._failed.pop((name, transition), None)
 
     def _limit(self, name: str) -> int:
@@ -129,5 +131,3 @@ class RemoteRetries(RetryWatch):
         # the failure that made the bring-up ask may not have been seen yet: it counts
         return "retrying" if max(1, self.attempts(name, label)) <= limit else "gave_up"
 
-
-_GOAL = {"configure": "inactive", "activate": "active"}

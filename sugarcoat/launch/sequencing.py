@@ -25,13 +25,12 @@ from sugarcoat.errors import ActivationTimeoutError, LaunchError
 from sugarcoat.launch.lifecycle_driver import LifecycleDriver
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.retry_wait import RetryWatch
+from sugarcoat.protocol.lifecycle import TRANSIENT_STATES
 
 __all__ = ["bring_up", "take_down", "shut_down"]
 
 _log = logging.getLogger("sugarcoat.launch.sequencing")
-_TRANSITION_STATES = frozenset(
-    {"configuring", "activating", "deactivating", "cleaningup", "shuttingdown",
-     "errorprocessing"})
+_TRANSITION_STATES = TRANSIENT_STATES
 
 
 def bring_up(

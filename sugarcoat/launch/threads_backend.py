@@ -22,10 +22,11 @@ from sugarcoat.launch.description import ComponentSpec
 from sugarcoat.launch.executors import ExecutorPool
 from sugarcoat.launch.lifecycle_driver import LocalDriver
 from sugarcoat.launch.ordering import DependencyGraph
-from sugarcoat.launch.results import HEALTH_NAMES, ComponentInfo
+from sugarcoat.launch.results import ComponentInfo
 from sugarcoat.launch.retry_wait import LocalRetries
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 from sugarcoat.protocol import lifecycle
+from sugarcoat.protocol.health import health_name
 
 __all__ = ["ThreadsBackend"]
 
@@ -222,7 +223,7 @@ class ThreadsBackend:
         for name, node in self.nodes.items():
             status = getattr(node, "health_status", None)
             value = getattr(status, "value", None)
-            health = HEALTH_NAMES.get(int(value), "unknown") if value is not None else "unknown"
+            health = health_name(value)
             out[name] = ComponentInfo(
                 name=name,
                 lifecycle_state=self.driver.state(name) if not self._closed else "down",

@@ -29,6 +29,8 @@ __all__ = [
     "TRANSITION_GOAL",
     "TRANSITION_IDS",
     "TRANSITION_START",
+    "TRANSITION_THROUGH",
+    "TRANSIENT_STATES",
     "UNKNOWN",
     "WAIT",
     "execute",
@@ -57,6 +59,9 @@ STATE_LABELS: dict[int, str] = {
 PRIMARY_STATES: frozenset[str] = frozenset({"unconfigured", "inactive", "active", "finalized"})
 """The four primary states; the others are transient (``configuring``...) or unknown."""
 
+TRANSIENT_STATES: frozenset[str] = frozenset(STATE_LABELS.values()) - PRIMARY_STATES - {UNKNOWN}
+"""The states a component is in while a transition runs (or its error is processed)."""
+
 TRANSITION_IDS: dict[str, int] = {"configure": 1, "cleanup": 2, "activate": 3, "deactivate": 4}
 """``lifecycle_msgs/Transition`` id of each generic transition (shutdown: see below)."""
 
@@ -82,6 +87,15 @@ TRANSITION_GOAL: dict[str, str] = {
     "shutdown": "finalized",
 }
 """The state a successful transition ends in."""
+
+TRANSITION_THROUGH: dict[str, str] = {
+    "configure": "configuring",
+    "cleanup": "cleaningup",
+    "activate": "activating",
+    "deactivate": "deactivating",
+    "shutdown": "shuttingdown",
+}
+"""The transient state a transition runs in."""
 
 GOALS: tuple[str, ...] = ("start", "stop", "restart")
 """What a caller may ask of a component's lifecycle."""

@@ -15,6 +15,7 @@ import attrs
 
 from sugarcoat.errors import SystemFileError
 from sugarcoat.limits import MAX_PERIOD_S, MAX_PUBLISH_RATE_HZ
+from sugarcoat.protocol.health import LEVELS as HEALTH_LEVELS
 
 __all__ = [
     "EXPECT_KINDS",
@@ -28,11 +29,8 @@ __all__ = [
     "Step",
 ]
 
-LEVELS: dict[str, int] = {
-    "healthy": 0, "algorithm_fail": 1, "component_fail": 2, "system_fail": 3,
-    "general_fail": 4,
-}
-"""Health levels of a ``status`` step (ComponentStatus levels)."""
+LEVELS: dict[str, int] = HEALTH_LEVELS
+"""Health levels of a ``status`` step (:data:`sugarcoat.protocol.health.LEVELS`)."""
 
 EXPECT_KINDS = ("event", "action", "published", "log")
 """The keys naming what an expectation is about (exactly one per expectation)."""

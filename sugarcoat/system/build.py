@@ -28,6 +28,7 @@ from typing import Any
 import attrs
 
 from sugarcoat.errors import SystemFileError
+from sugarcoat.protocol.health import FALLBACK_LEVELS
 from sugarcoat.system.conditions import to_text, topics_of
 from sugarcoat.system.model import ActionSpec, ComponentSpec, EventSpec, SystemFile, TopicSpec
 
@@ -322,8 +323,7 @@ def _fallbacks_dict(comp: ComponentSpec, topics: Mapping[str, Any]) -> dict[str,
     if comp.fallbacks is None:
         return None
     out: dict[str, Any] = {}
-    for level in ("on_any_fail", "on_component_fail", "on_algorithm_fail", "on_system_fail",
-                  "on_giveup"):
+    for level in FALLBACK_LEVELS:
         fb = getattr(comp.fallbacks, level)
         if fb is None:
             continue

@@ -20,6 +20,7 @@ from typing import Any
 import attrs
 
 from sugarcoat.errors import SugarcoatError
+from sugarcoat.protocol.health import FALLBACK_LEVELS
 from sugarcoat.system.conditions import to_text, topics_of
 from sugarcoat.system.model import SystemFile
 
@@ -100,8 +101,7 @@ def build_graph(system: SystemFile) -> Graph:
 
 
 #: fallback levels in the order they are drawn
-_LEVELS = ("on_any_fail", "on_component_fail", "on_algorithm_fail", "on_system_fail",
-           "on_giveup")
+_LEVELS = FALLBACK_LEVELS
 
 
 def _seconds(value: float) -> str:

@@ -13,6 +13,7 @@ from typing import Any
 
 import attrs
 
+from sugarcoat.protocol.health import FALLBACK_LEVELS
 from sugarcoat.system.conditions import ConditionNode
 from sugarcoat.system.tomlpos import Loc
 
@@ -49,8 +50,7 @@ TOPIC_NAME = r"^(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$"
 NAMESPACE = r"^(/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*|/?)$"
 ACTION_NAME = r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$"
 SUPPORTED_VERSIONS = (1,)
-FALLBACK_KEYS = ("on_any_fail", "on_component_fail", "on_algorithm_fail", "on_system_fail",
-                 "on_giveup")
+FALLBACK_KEYS = FALLBACK_LEVELS
 COMPONENT_BUILTIN_ACTIONS = ("start", "stop", "restart", "reconfigure", "set_param",
                              "set_params")
 RUN_TYPES = ("timed", "event", "server", "action_server")

@@ -50,7 +50,7 @@ def farr(*vals: float) -> Float32MultiArray:
 
 def test_pure_modules_do_not_import_rclpy():
     code = ("import sys; import sugarcoat.core.condition, sugarcoat.core.event, "
-            "sugarcoat.core.blackboard, sugarcoat.core.trace, sugarcoat.launch.internal_events,"
+            "sugarcoat.core.blackboard, sugarcoat.core.trace, sugarcoat.protocol.events,"
             "sugarcoat.core.action, sugarcoat.actions, sugarcoat.core.event_watcher;"
             "from sugarcoat.io.topic import Topic; t = Topic('/a', 'Float32'); c = t.msg.data < 1;"
             "sugarcoat.actions.build_action('log', {'msg': 'x ${a.data}'});"

@@ -18,7 +18,7 @@ from sugarcoat.core.event import Event
 from sugarcoat.core.monitor import STATUS_QOS, Monitor
 from sugarcoat.errors import ActionError
 from sugarcoat.io.topic import Topic
-from sugarcoat.launch.internal_events import InternalEvent, InternalEventQueue
+from sugarcoat.protocol.events import InternalEvent, InternalEventQueue
 from tests.core.test_event_watcher import RosHarness, wait_until
 
 pytestmark = pytest.mark.ros

@@ -13,7 +13,7 @@ def test_levels_and_message() -> None:
     s.on_change(lambda st: seen.append(st.value))
     assert s.is_healthy and not s.is_failure
     s.set_fail_algorithm(["planner"], msg="diverged")
-    assert s.is_algorithm_fail and s.name == "algorithm_failure"
+    assert s.is_algorithm_fail and s.name == "algorithm_fail"
     m = s.to_msg()
     assert (m.status, list(m.src_algorithms), m.msg, m.lifecycle_state) == (
         ComponentStatus.FAILURE_ALGORITHM_LEVEL, ["planner"], "diverged", 3)

@@ -144,7 +144,7 @@ def test_crash_loop_gives_up_with_backoff(tmp_path):
         assert len([x for x in read_records(rec) if x["cb"] == "activate"
                     and x["phase"] == "end"]) == 3
         # a start request (from the Monitor) brings it back with a fresh budget
-        from sugarcoat.launch.internal_events import InternalEvent
+        from sugarcoat.protocol.events import InternalEvent
 
         la._queue.put(InternalEvent("start", "p_crashy"))
         assert wait_until(lambda: len([x for x in read_records(rec) if x["cb"] == "activate"
@@ -178,7 +178,7 @@ def test_exit_during_bringup_is_a_launch_error():
 
 
 def test_internal_restart_request_cycles_lifecycle_in_place(system):
-    from sugarcoat.launch.internal_events import InternalEvent
+    from sugarcoat.protocol.events import InternalEvent
 
     la, rec = system
     pid = la.status()["p_sensor"].pid

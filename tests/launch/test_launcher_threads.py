@@ -112,7 +112,7 @@ def test_callback_exception_does_not_kill_the_executor(launcher):
 
 
 def test_internal_events_stop_and_start(launcher):
-    from sugarcoat.launch.internal_events import InternalEvent
+    from sugarcoat.protocol.events import InternalEvent
 
     la = launcher()
     la.add_pkg([spec("x")])

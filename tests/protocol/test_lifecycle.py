@@ -140,3 +140,12 @@ def test_labels_match_lifecycle_msgs() -> None:
         if name.startswith(("PRIMARY_STATE_", "TRANSITION_STATE_")):
             label = name.split("_STATE_", 1)[1].lower()
             assert STATE_LABELS[getattr(state, name)] == label, name
+
+
+def test_transient_states() -> None:
+    from sugarcoat.protocol.lifecycle import TRANSIENT_STATES, TRANSITION_THROUGH, TRANSITIONS
+
+    assert TRANSIENT_STATES == {"configuring", "cleaningup", "shuttingdown", "activating",
+                                "deactivating", "errorprocessing"}
+    assert set(TRANSITION_THROUGH) == set(TRANSITIONS)
+    assert set(TRANSITION_THROUGH.values()) < TRANSIENT_STATES

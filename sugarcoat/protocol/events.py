@@ -1,10 +1,11 @@
-"""The internal event queue: requests from the Monitor to the Launcher.
+"""Internal events: the requests from the Monitor to the Launcher, their kinds, payloads
+and queue.
 
-Lifecycle and restart requests (``start``, ``stop``, ``restart`` of a component, ...)
-cannot be carried out by the Monitor alone in processes mode: the Launcher owns the
-processes. The Monitor puts an :class:`InternalEvent` on an :class:`InternalEventQueue`;
-the Launcher consumes it and dispatches each event to the :class:`OnInternalEvent`
-handlers registered for its kind. Pure Python, thread-safe, no rclpy.
+Lifecycle requests (``start``, ``stop``, ``restart`` of a component) and ``shutdown`` cannot
+be carried out by the Monitor alone in processes mode: the Launcher owns the processes.
+The Monitor puts an :class:`InternalEvent` on an :class:`InternalEventQueue`; the Launcher
+consumes it and dispatches each event to the :class:`OnInternalEvent` handlers registered
+for its kind (it serves every kind of :data:`KINDS`). Pure Python, thread-safe, no rclpy.
 
 Example:
     >>> q = InternalEventQueue()
@@ -35,14 +36,25 @@ __all__ = [
     "InternalEvent",
     "InternalEventQueue",
     "OnInternalEvent",
+    "PAYLOADS",
     "QueueClosed",
     "dispatch_internal_event",
 ]
 
 _log = logging.getLogger("sugarcoat.internal_events")
 
-KINDS = frozenset({"start", "stop", "restart", "reconfigure", "shutdown", "custom"})
-"""The kinds the Monitor emits (``custom`` for third-party actions)."""
+PAYLOADS: dict[str, frozenset[str]] = {
+    "start": frozenset(),
+    "stop": frozenset(),
+    "restart": frozenset({"wait_time"}),
+    "shutdown": frozenset(),
+}
+"""Each kind and the payload keys it may carry (``restart``: ``wait_time`` in seconds,
+bounded by whoever serves it with ``limits.MAX_WAIT_S``)."""
+
+KINDS = frozenset(PAYLOADS)
+"""The kinds there are: the Launcher has a handler for each (``shutdown``: the whole
+system; the others concern one component)."""
 
 ANY_KIND = "*"
 """An :class:`OnInternalEvent` for this kind receives every event."""
@@ -56,11 +68,13 @@ class InternalEvent:
     """One request to the Launcher.
 
     Args:
-        kind: what to do: ``start``, ``stop``, ``restart``, ``reconfigure``,
-            ``shutdown`` or ``custom``.
+        kind: what to do, one of :data:`KINDS`.
         component: the component it concerns (``""`` for system-wide requests).
-        payload: extra data (e.g. ``{"config": {...}}`` for reconfigure).
+        payload: extra data, keys of :data:`PAYLOADS` (``{"wait_time": 2.0}``).
         event_name: the event whose action asked for it (for logs and traces).
+
+    Raises:
+        LaunchError: an unknown kind or payload key.
     """
 
     __slots__ = ("kind", "component", "payload", "event_name", "created")
@@ -72,8 +86,13 @@ class InternalEvent:
         payload: Mapping[str, Any] | None = None,
         event_name: str | None = None,
     ) -> None:
-        if not isinstance(kind, str) or not kind:
-            raise LaunchError("an internal event needs a kind", expected=sorted(KINDS), got=kind)
+        if not isinstance(kind, str) or kind not in KINDS:
+            raise LaunchError("an internal event needs one of the kinds",
+                              expected=sorted(KINDS), got=kind)
+        extra = sorted(set(payload or {}) - PAYLOADS[kind])
+        if extra:
+            raise LaunchError(f"a {kind} internal event carries no {', '.join(extra)}",
+                              path="payload", expected=sorted(PAYLOADS[kind]), got=extra)
         self.kind = kind
         self.component = component
         self.payload: dict[str, Any] = dict(payload or {})

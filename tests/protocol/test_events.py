@@ -8,8 +8,10 @@ import time
 import pytest
 
 from sugarcoat.errors import LaunchError
-from sugarcoat.launch.internal_events import (
+from sugarcoat.protocol.events import (
     ANY_KIND,
+    KINDS,
+    PAYLOADS,
     InternalEvent,
     InternalEventQueue,
     OnInternalEvent,
@@ -21,11 +23,11 @@ from sugarcoat.launch.internal_events import (
 def test_fifo_put_get_and_timeout():
     q = InternalEventQueue()
     q.put(InternalEvent("stop", "a", event_name="e1"))
-    q.put(InternalEvent("restart", "b", {"why": "x"}))
+    q.put(InternalEvent("restart", "b", {"wait_time": 1.0}))
     assert len(q) == 2
     assert q.get(timeout=1).component == "a"
     got = q.get(timeout=1)
-    assert (got.kind, got.payload) == ("restart", {"why": "x"})
+    assert (got.kind, got.payload) == ("restart", {"wait_time": 1.0})
     t0 = time.monotonic()
     assert q.get(timeout=0.05) is None and time.monotonic() - t0 >= 0.05
     assert q.get_nowait() is None
@@ -72,7 +74,7 @@ def test_handlers_by_kind_any_and_failures_do_not_propagate():
                 OnInternalEvent(ANY_KIND, lambda e: seen.append("any:" + e.kind)),
                 OnInternalEvent("restart", lambda e: 1 / 0)]
     assert dispatch_internal_event(InternalEvent("restart", "d"), handlers) == 3
-    assert dispatch_internal_event(InternalEvent("custom", "d"), handlers[:1]) == 0
+    assert dispatch_internal_event(InternalEvent("stop", "d"), handlers[:1]) == 0
     assert seen == ["restart:d", "any:restart"]
 
 
@@ -102,3 +104,31 @@ def test_validation_and_equality():
     assert InternalEvent("stop", "a", event_name="e") == InternalEvent("stop", "a", None, "e")
     assert InternalEvent("stop", "a") != InternalEvent("stop", "b")
     assert "stop" in repr(InternalEvent("stop", "a"))
+
+
+# kind, payload -> accepted (else: the refusal names this)
+EVENTS = [
+    ("start", None, None),
+    ("stop", {}, None),
+    ("restart", {"wait_time": 2.0}, None),
+    ("shutdown", None, None),
+    ("restart", {"why": "x"}, "carries no why"),
+    ("stop", {"wait_time": 1.0}, "carries no wait_time"),
+    ("reconfigure", None, "one of the kinds"),  # no handler served it: gone
+    ("custom", None, "one of the kinds"),
+    ("", None, "one of the kinds"),
+]
+
+
+@pytest.mark.parametrize(("kind", "payload", "refused"), EVENTS)
+def test_kinds_and_payloads_table(kind: str, payload: dict | None, refused: str | None) -> None:
+    if refused is None:
+        assert InternalEvent(kind, "c", payload).payload == dict(payload or {})
+    else:
+        with pytest.raises(LaunchError, match=refused):
+            InternalEvent(kind, "c", payload)
+
+
+
+def test_every_kind_has_a_payload_spec() -> None:
+    assert set(PAYLOADS) == KINDS
