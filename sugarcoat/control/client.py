@@ -38,6 +38,8 @@ __all__ = ["ControlClient", "REPLY_TIMEOUT", "STALE_AFTER"]
 #: seconds a command's reply may take beyond discovery (a restart waits for ACTIVE)
 REPLY_TIMEOUT = 35.0
 _POLL = 0.05
+#: how long a command waits for a host that names its target (see ``_host_of``)
+ROUTE_GRACE = 3.0
 #: after the first system appeared, ``systems()`` waits this long for more
 _SETTLE = 0.6
 #: a launcher whose state was not heard of for this long is gone (it publishes every 1 s)
@@ -181,12 +183,37 @@ class ControlClient:
                 return live
             time.sleep(_POLL)
 
-    def _host_of(self, states: dict[str, dict[str, Any]], component: str | None) -> str:
-        if component:
-            for host, st in states.items():
-                if any(c["name"] == component for c in st["components"]):
-                    return host
-        return sorted(states)[0]
+    @staticmethod
+    def _owner(states: dict[str, dict[str, Any]], verb: str, target: str) -> str | None:
+        """The host whose state names ``target`` (an event for ``trigger``, else the
+        component before the first dot); ``None``: no host received so far names it."""
+        if verb == "trigger":
+            return next((h for h in sorted(states) if target in states[h]["events"]), None)
+        component = target.split(".", 1)[0]
+        return next((h for h in sorted(states)
+                     if any(c["name"] == component for c in states[h]["components"])), None)
+
+    def _host_of(self, system: str, verb: str, target: str, deadline: float) -> str:
+        """The host to send ``verb`` on ``target`` to.
+
+        The hosts' states arrive as discovery matches their publishers, one by one: a
+        target no state names yet may belong to a host not heard yet, so it is waited for
+        (up to :data:`ROUTE_GRACE` s, within ``deadline``) before the first host is asked
+        (whose answer then names the mistake, with its did-you-mean).
+        """
+        states = self.state(system, max(0.1, deadline - time.monotonic()))
+        owner = self._owner(states, verb, target)
+        grace = min(deadline, time.monotonic() + ROUTE_GRACE)
+        while owner is None and time.monotonic() < grace:
+            with self._cond:
+                self._cond.wait(_POLL)
+                now = time.monotonic()
+                heard = {h: s for h, s in self._states.get(system, {}).items()
+                         if _alive(s, now)}
+            if heard:
+                states = _public(heard)
+                owner = self._owner(states, verb, target)
+        return owner if owner is not None else sorted(states)[0]
 
     # --- commands -----------------------------------------------------------------------
     def command(self, system: str, verb: str, target: str = "", args: Any = None,
@@ -203,9 +230,10 @@ class ControlClient:
         from sugarcoat_interfaces.srv import ControlCommand
 
         deadline = time.monotonic() + timeout
-        states = self.state(system, timeout)
-        component = target.split(".", 1)[0] if verb not in ("trigger", "shutdown") else None
-        hosts = sorted(states) if verb == "shutdown" else [self._host_of(states, component)]
+        if verb == "shutdown":
+            hosts = sorted(self.state(system, timeout))
+        else:
+            hosts = [self._host_of(system, verb, target, deadline)]
         payload = "" if args is None else json.dumps(args)
         if len(payload) > MAX_PAYLOAD:
             raise ControlError(f"arguments larger than {MAX_PAYLOAD} bytes")

@@ -110,3 +110,61 @@ def test_the_run_lock_refuses_a_second_holder() -> None:
         first.release()
     second.acquire()  # free again once released
     second.release()
+
+
+# ----------------------------------------------------------------------- command routing
+def _routing_client(states: dict[str, dict]) -> object:
+    """A ControlClient's routing state without a node: ``state()`` returns what arrived."""
+    import threading
+    import time
+
+    from sugarcoat.control import client as mod
+
+    cli = mod.ControlClient.__new__(mod.ControlClient)
+    cli._cond = threading.Condition()
+    cli._states = {"sd": states}
+    cli.state = lambda system, timeout=5.0: mod._public(  # type: ignore[method-assign]
+        {h: s for h, s in cli._states[system].items() if mod._alive(s, time.monotonic())})
+    return cli
+
+
+def _host_state(host: str, events: list[str], components: list[str]) -> dict:
+    import time
+
+    return {"host": host, "phase": "running", "received": time.monotonic(),
+            "events": events, "components": [{"name": c} for c in components]}
+
+
+def test_a_command_waits_for_the_host_that_names_its_target() -> None:
+    """Hosts' states arrive one by one: robot's first, base's (which runs the events)
+    0.3 s later; a trigger of a base event is sent to base, not to the first host heard."""
+    import threading
+    import time
+
+    cli = _routing_client({"robot": _host_state("robot", [], ["battery"])})
+
+    def base_arrives() -> None:
+        time.sleep(0.3)
+        with cli._cond:  # type: ignore[attr-defined]
+            cli._states["sd"]["base"] = _host_state("base", ["park"], ["driver"])  # type: ignore[attr-defined]
+            cli._cond.notify_all()  # type: ignore[attr-defined]
+
+    threading.Thread(target=base_arrives, daemon=True).start()
+    deadline = time.monotonic() + 5.0
+    assert cli._host_of("sd", "trigger", "park", deadline) == "base"  # type: ignore[attr-defined]
+    assert cli._host_of("sd", "call", "battery.recharge", deadline) == "robot"  # type: ignore[attr-defined]
+    assert cli._host_of("sd", "restart", "driver", deadline) == "base"  # type: ignore[attr-defined]
+
+
+def test_a_target_no_host_names_goes_to_the_first_host_after_the_grace(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import time
+
+    from sugarcoat.control import client as mod
+
+    monkeypatch.setattr(mod, "ROUTE_GRACE", 0.2)
+    cli = _routing_client({"robot": _host_state("robot", [], ["battery"]),
+                           "base": _host_state("base", ["park"], ["driver"])})
+    start = time.monotonic()
+    assert cli._host_of("sd", "trigger", "prak", start + 5.0) == "base"  # type: ignore[attr-defined]
+    assert 0.2 <= time.monotonic() - start < 2.0

@@ -200,6 +200,8 @@ def _follow(tmp: Path, name: str, *args: str) -> tuple[subprocess.Popen[bytes], 
 
 def test_follow_then_shutdown_ends_sugar_run_with_exit_0_and_no_child_left(
         system: RunningSystem, tmp_path: Path) -> None:
+    # a firing to show as "the last one" (run alone, no earlier test of the module fired it)
+    assert sugar("trigger", "control_demo", "low_battery").exit_code == 0
     events, events_out = _follow(tmp_path, "events", "events", "control_demo", "--follow",
                                  "--format", "json", "--last", "1", "--event", "low_battery")
     logs, logs_out = _follow(tmp_path, "logs", "logs", "control_demo", "--follow")
