@@ -96,8 +96,9 @@ class TopicProcessors:
     published; a postprocessor ``fn(output) -> output`` runs on an input's decoded output
     (``callbacks[name].get_output()``). Registered by topic name, kept across
     configure/cleanup (applied to the publishers and callbacks each configure makes). In
-    processes mode the callable must be a module-level function of an importable module
-    (it is described as ``module:function``).
+    processes mode the callable must be a module-level function, of an importable module or
+    of the script being run (described as ``module:function``, see
+    :mod:`sugarcoat.launch.processor_description`).
     """
 
     def _init_processors(self: Any) -> None:
@@ -145,25 +146,8 @@ class TopicProcessors:
                 for fn in fns:
                     self._apply_processor(kind, topic_name, fn)
 
-    def processors_description(self: Any) -> dict[str, dict[str, list[str]]] | None:
-        """``{"pre"|"post": {topic: ["module:function"]}}`` for a component process.
-
-        Raises:
-            ComponentError: a processor is not an importable module-level function.
-        """
-        out: dict[str, dict[str, list[str]]] = {}
-        for kind, by_topic in self._processors.items():
-            for topic_name, fns in by_topic.items():
-                for fn in fns:
-                    module = getattr(fn, "__module__", None)
-                    qualname = getattr(fn, "__qualname__", "")
-                    if not module or module == "__main__" or "<" in qualname:
-                        raise ComponentError(
-                            f"processor {fn!r} of {self.get_name()}.{topic_name} cannot run "
-                            "in a component process", path=f"{self.get_name()}.{topic_name}",
-                            expected="a module-level function of an importable module",
-                            got=repr(fn), hint="define it in a module (installed or on "
-                            "PYTHONPATH), or use threads mode")
-                    out.setdefault(kind, {}).setdefault(topic_name, []).append(
-                        f"{module}:{qualname}")
-        return out or None
+    def processors(self: Any) -> dict[str, dict[str, list[Callable[[Any], Any]]]]:
+        """``{"pre"|"post": {topic name: [callables]}}`` (a copy; see
+        :mod:`sugarcoat.launch.processor_description` for processes mode)."""
+        return {kind: {t: list(fns) for t, fns in by_topic.items()}
+                for kind, by_topic in self._processors.items()}

@@ -45,6 +45,9 @@ class ComponentSpec:
         import_from: where a described live component's class comes from
             (``{"script": path | None, "sys_path": [...]}``, see
             :mod:`sugarcoat.launch.class_import`); None for an installed class.
+        processors: topic processors by name (:mod:`sugarcoat.launch.processor_description`).
+        rclpy_log_level: level of ROS's own loggers in the component's process
+            (:mod:`sugarcoat.launch.log_levels`); None: ROS's default.
     """
 
     name: str
@@ -60,6 +63,7 @@ class ComponentSpec:
     events: list[dict[str, Any]] = field(default_factory=list)
     import_from: dict[str, Any] | None = None
     processors: dict[str, dict[str, list[str]]] | None = None
+    rclpy_log_level: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (without ``fallbacks_obj``; ``events`` only when any)."""
@@ -80,6 +84,8 @@ class ComponentSpec:
             data["import_from"] = self.import_from
         if self.processors:
             data["processors"] = self.processors
+        if self.rclpy_log_level:
+            data["rclpy_log_level"] = self.rclpy_log_level
         return data
 
     def to_json(self) -> str:
@@ -101,6 +107,7 @@ class ComponentSpec:
         known = {
             "name", "component_type", "config", "inputs", "outputs", "fallbacks",
             "namespace", "config_file", "kwargs", "events", "import_from", "processors",
+            "rclpy_log_level",
         }
         extra = set(data) - known
         if extra:
@@ -111,6 +118,10 @@ class ComponentSpec:
             )
         if "name" not in data or "component_type" not in data:
             raise LaunchError("a component description needs 'name' and 'component_type'")
+        if data.get("rclpy_log_level") is not None:
+            from sugarcoat.launch.log_levels import check_rclpy_level
+
+            check_rclpy_level(data["rclpy_log_level"], path="description.rclpy_log_level")
         return cls(**data)
 
     @classmethod
@@ -186,7 +197,10 @@ class ComponentSpec:
         return node
 
     def _attach_processors(self, node: Any) -> None:
-        """Topic pre/post-processors by ``module:function`` (module-level functions)."""
+        """Topic pre/post-processors by ``module:function`` (module-level functions; a
+        ``__main__`` one from the launcher's script, see ``class_import``)."""
+        from sugarcoat.launch.class_import import load_object
+
         adders = {"pre": "add_publisher_preprocessor", "post": "add_callback_postprocessor"}
         for kind, by_topic in (self.processors or {}).items():
             if kind not in adders or not isinstance(by_topic, dict):
@@ -194,17 +208,9 @@ class ComponentSpec:
                                   path=f"components.{self.name}.processors", got=kind)
             for topic_name, refs in by_topic.items():
                 for ref in refs:
-                    module_name, _, attr = str(ref).partition(":")
-                    try:
-                        obj: Any = importlib.import_module(module_name)
-                        for part in attr.split("."):
-                            obj = getattr(obj, part)
-                    except (ImportError, AttributeError) as exc:
-                        raise LaunchError(
-                            f"cannot import processor {ref!r}: {exc}", got=ref,
-                            path=f"components.{self.name}.processors.{kind}.{topic_name}",
-                            expected="an importable 'module:function'",
-                            hint="install the module or put it on PYTHONPATH") from exc
+                    obj = load_object(
+                        str(ref), self.import_from or {}, what="processor",
+                        path=f"components.{self.name}.processors.{kind}.{topic_name}")
                     getattr(node, adders[kind])(topic_name, obj)
 
     def _attach_events(self, node: Any) -> None:
@@ -303,8 +309,11 @@ def describe_component(component: Any) -> ComponentSpec:
     from sugarcoat.launch.class_import import class_origin
 
     component_type, import_from = class_origin(cls)
-    describe_processors = getattr(component, "processors_description", None)
-    processors = describe_processors() if callable(describe_processors) else None
+    from sugarcoat.launch.processor_description import describe_processors
+
+    processors, script = describe_processors(component, name)
+    if script is not None:  # a processor of the script being run: the child imports it
+        import_from = {**import_from, "script": script}
     return ComponentSpec(
         name=name,
         processors=processors,

@@ -127,7 +127,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    from sugarcoat.launch.log_levels import ros_log_args
+
+    rclpy.init(args=ros_log_args(sys.argv[0], spec.rclpy_log_level),
+               signal_handler_options=SignalHandlerOptions.NO)
     try:
         try:
             node = spec.build()

@@ -41,8 +41,9 @@ def test_processors_refuse_unknown_topics_and_non_importable_callables() -> None
     assert describe_component(comp).processors == {
         "pre": {"/p_out": ["tests.upstream.comps:shout"]}}
     comp.add_publisher_preprocessor("/p_out", lambda d: d)
-    with pytest.raises(ComponentError, match="cannot run in a component process"):
+    with pytest.raises(LaunchError, match="cannot run in a component process") as ei:
         describe_component(comp)
+    assert ei.value.path == "components.proc_refuse.processors.pre./p_out[1]"
 
 
 @pytest.mark.ros
