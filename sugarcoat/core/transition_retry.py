@@ -19,12 +19,9 @@ from __future__ import annotations
 import threading
 from typing import Any
 
-from lifecycle_msgs.msg import Transition
+from sugarcoat.protocol.lifecycle import TRANSITION_IDS, TRANSITION_START
 
 __all__ = ["TransitionRetry"]
-
-_IDS = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE}
-_FROM = {"configure": "unconfigured", "activate": "inactive"}
 
 
 class TransitionRetry:
@@ -105,7 +102,7 @@ class TransitionRetry:
             name, self._pending = self._pending, None
             self._cancel()
         c = self._c
-        if name is None or c.lifecycle_state != _FROM[name]:
+        if name is None or c.lifecycle_state != TRANSITION_START[name]:
             return  # healed meanwhile (a fallback, an operator), or shut down
         c.get_logger().info(f"retrying {name} ({self._failures.get(name, 0)} failed)")
-        c._trigger(_IDS[name])
+        c._trigger(TRANSITION_IDS[name])
