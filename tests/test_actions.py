@@ -343,7 +343,7 @@ def my_third_party_action(text: str = "") -> str:
 def test_third_party_actions_from_entry_points(monkeypatch):
     eps = [EntryPoint("shout", "tests.test_actions:my_third_party_action", "sugarcoat.actions"),
            EntryPoint("broken", "tests.no_such_module:x", "sugarcoat.actions")]
-    monkeypatch.setattr(actions, "entry_points", lambda group: [e for e in eps
+    monkeypatch.setattr(actions.registry, "entry_points", lambda group: [e for e in eps
                                                                  if e.group == group])
     loaded = actions.load_entry_point_actions()
     assert set(loaded) == {"shout"}
