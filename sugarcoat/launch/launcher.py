@@ -17,18 +17,21 @@ from __future__ import annotations
 import itertools
 import logging
 import os
-import signal
 import threading
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable
 from typing import Any
 
 from sugarcoat.errors import LaunchError
+from sugarcoat.launch.control_serving import ControlServing
+from sugarcoat.launch.declaration import PackageDeclaration, _name_of
 from sugarcoat.launch.description import ComponentSpec, describe_component
+from sugarcoat.launch.giveup import GiveupActions
 from sugarcoat.launch.memory import HeapTrimmer
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import ComponentInfo, LaunchResult
+from sugarcoat.launch.signals import SignalHandling
 from sugarcoat.limits import MAX_WAIT_S, LimitError, check_seconds
 
 __all__ = ["Launcher"]
@@ -37,29 +40,7 @@ _log = logging.getLogger("sugarcoat.launch")
 _instances = itertools.count()
 
 
-def _name_of(component: Any) -> str:
-    if isinstance(component, ComponentSpec):
-        return component.name
-    return str(component.get_name())
-
-
-def _set_log_level(components: Sequence[Any], level: str) -> None:
-    """Set ``log_level`` of every component of a package (validated, all or nothing)."""
-    levels = ("debug", "info", "warn", "error")
-    if level not in levels:
-        raise LaunchError("unknown ros_log_level", path="add_pkg.ros_log_level",
-                          expected="|".join(levels), got=level)
-    for comp in components:
-        if isinstance(comp, ComponentSpec):
-            comp.config = {**comp.config, "log_level": level}
-        elif getattr(comp, "config", None) is not None:
-            comp.config.log_level = level
-            apply = getattr(comp, "_apply_log_level", None)
-            if callable(apply):
-                apply()
-
-
-class Launcher:
+class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling):
     """Brings components up as managed lifecycle nodes, in threads or processes.
 
     Args:
@@ -144,84 +125,6 @@ class Launcher:
         self.activation_times: dict[str, float] = {}
         """``{component: time.monotonic() it reached its start state}`` after start()."""
 
-    # --- declaration ------------------------------------------------------------------
-    def add_pkg(
-        self,
-        components: Sequence[Any],
-        events_actions: Mapping[Any, Any] | None = None,
-        multiprocessing: bool = False,
-        activate_all_components_on_start: bool = True,
-        components_to_activate_on_start: Sequence[Any] | None = None,
-        depends_on: Mapping[str, Iterable[str]] | None = None,
-        ros_log_level: str | None = None,
-    ) -> None:
-        """Add components (live nodes or :class:`ComponentSpec`) and their events.
-
-        Args:
-            components: the components. In processes mode a live node is described,
-                destroyed here and rebuilt in its own process.
-            events_actions: ``{event: action or [actions]}`` for the Monitor.
-            multiprocessing: one process per component (all packages must agree).
-            activate_all_components_on_start: activate every component at start.
-            components_to_activate_on_start: else, these (names or components; their
-                ``depends_on`` are activated too); the others stay INACTIVE.
-            depends_on: ``{component: [components that must be ACTIVE first]}``; merged
-                with a ``depends_on`` attribute of the components, if they have one.
-            ros_log_level: log level of this package's components (``debug|info|warn|
-                error``; upstream's per-package level), set in their configs.
-        """
-        if self._backend is not None:
-            raise LaunchError("add_pkg() after start()")
-        if self._multiprocessing is not None and self._multiprocessing != multiprocessing:
-            raise LaunchError(
-                "all packages of a launcher run in one mode",
-                expected="threads" if not self._multiprocessing else "processes",
-                got="processes" if multiprocessing else "threads",
-            )
-        names = [_name_of(c) for c in components]
-        if ros_log_level is not None:
-            _set_log_level(components, ros_log_level)
-        if multiprocessing:  # refuse now what a component process could not run
-            from sugarcoat.launch.fallback_description import describe_fallbacks
-
-            for comp, name in zip(components, names, strict=True):
-                if not isinstance(comp, ComponentSpec):
-                    describe_fallbacks(getattr(comp, "fallbacks", None), name)
-        self._multiprocessing = bool(multiprocessing)
-        self._components.extend(components)
-        for comp, name in zip(components, names, strict=True):
-            own = getattr(comp, "depends_on", None)
-            if own and not callable(own):
-                self._depends_on.setdefault(name, []).extend(own)
-        for comp, deps in (depends_on or {}).items():
-            self._depends_on.setdefault(comp, []).extend(deps)
-        if activate_all_components_on_start:
-            self._to_activate.extend(names)
-        else:
-            for c in components_to_activate_on_start or []:
-                self._to_activate.append(c if isinstance(c, str) else _name_of(c))
-        for event, actions in (events_actions or {}).items():
-            self.on(event, actions)
-
-    def on(self, event: Any, action: Any) -> None:
-        """Run ``action`` (or a list of actions) when ``event`` fires."""
-        acts = list(action) if isinstance(action, list | tuple) else [action]
-        self._events_actions.setdefault(event, []).extend(acts)
-
-    def on_giveup(self, hook: Callable[[str], Any]) -> None:
-        """Call ``hook(component_name)`` when a component gives up (processes mode)."""
-        self._giveup_hooks.append(hook)
-
-    @property
-    def mode(self) -> str:
-        """``threads`` or ``processes``."""
-        return "processes" if self._multiprocessing else "threads"
-
-    @property
-    def events_actions(self) -> dict[Any, list[Any]]:
-        """The events and their actions, as given to the Monitor."""
-        return self._events_actions
-
     # --- running ------------------------------------------------------------------------
     def start(self) -> None:
         """Bring every component up; returns once they are ACTIVE (non-blocking after).
@@ -278,25 +181,6 @@ class Launcher:
         except BaseException:
             self._teardown()
             raise
-
-    def _claim_system(self) -> None:
-        """Take this system part's run lock (see :mod:`sugarcoat.control.lock`)."""
-        if self._control_enabled and self._run_lock is None:
-            from sugarcoat.control.lock import claim
-
-            self._run_lock = claim(self.name, self.host, self._exclusive)
-
-    def _start_control(self, backend: Any) -> None:
-        """Serve the control plane (only when this launcher holds the system's lock)."""
-        if self._run_lock is not None:
-            from sugarcoat.control.server import ControlServer
-
-            hosted = {s.name: s.fqn for s in self._components
-                      if isinstance(s, ComponentSpec)} if self._multiprocessing else {}
-            try:
-                self._control = ControlServer.serve(self, backend, hosted)
-            except ImportError as exc:  # interfaces wheel older than the package
-                _log.warning("control plane not served (%s): run make setup", exc)
 
     def _make_backend(self) -> Any:
         if self._multiprocessing:
@@ -407,59 +291,6 @@ class Launcher:
             or _log.error("%s of %s failed", event.kind, event.component)
         )
 
-    def _giveup_fallback(self, name: str) -> Any:
-        comp = next((c for c in self._components if _name_of(c) == name), None)
-        fallbacks = getattr(comp, "fallbacks_obj", None) if isinstance(comp, ComponentSpec) \
-            else getattr(comp, "fallbacks", None)
-        return getattr(fallbacks, "on_giveup", None)
-
-    def _prepare_giveup_actions(self) -> None:
-        """Bind the on_giveup system actions to the launcher's node now (processes mode).
-
-        Binding early lets e.g. ``publish_message`` create its publisher and be discovered
-        long before a component gives up.
-        """
-        for name in self._graph.names if self._graph else []:
-            fb = self._giveup_fallback(name)
-            for action in fb.actions if fb is not None else []:
-                if getattr(action, "is_system_action", False) and action.context is None:
-                    try:
-                        action.bind(self._action_context())
-                    except Exception:
-                        _log.exception("cannot prepare on_giveup action %r of %s", action, name)
-
-    def _action_context(self) -> Any:
-        if self._context_for_actions is None:
-            from sugarcoat.core.action_context import ActionContext
-
-            self._context_for_actions = ActionContext(self._backend.node, self._queue)
-        return self._context_for_actions
-
-    def _run_giveup(self, name: str) -> None:
-        fb = self._giveup_fallback(name)
-        if fb is not None:
-            for action in fb.actions:
-                self._run_system_action(name, action)
-        for hook in self._giveup_hooks:
-            try:
-                hook(name)
-            except Exception:
-                _log.exception("giveup hook failed for %s", name)
-
-    def _run_system_action(self, name: str, action: Any) -> None:
-        """Run one on_giveup action in the launcher (system actions; plain callables)."""
-        try:
-            if getattr(action, "component", None) is not None or (
-                hasattr(getattr(action, "__self__", None), "get_name")
-            ):
-                _log.info("on_giveup of %s: %r needs the component; skipped", name, action)
-                return
-            if getattr(action, "is_system_action", False) and action.context is None:
-                action.bind(self._action_context())
-            action()
-        except Exception:
-            _log.exception("on_giveup action of %s failed", name)
-
     def request_shutdown(self, signum: int | None = None) -> None:
         """Ask a running :meth:`bringup` to shut down (what SIGINT/SIGTERM do)."""
         if signum is not None and self._stop_signal is None:
@@ -558,40 +389,6 @@ class Launcher:
             return self.stop()
         finally:
             self._restore_signals(previous)
-
-    # --- signals ------------------------------------------------------------------------
-    def _on_signal(self, signum: int, _frame: Any) -> None:
-        if not self._stop_requested.is_set():
-            _log.info("signal %d: shutting down (again to force)", signum)
-            self.request_shutdown(signum)
-            return
-        if not self._escalated.is_set():
-            _log.warning("signal %d again: killing every component", signum)
-            self._escalated.set()
-            kill = getattr(self._backend, "kill_now", None)
-            if kill is not None:
-                kill()
-            return
-        os._exit(130)
-
-    def _install_signals(self) -> dict[int, Any]:
-        if threading.current_thread() is not threading.main_thread():
-            return {}
-        try:
-            from rclpy.signals import uninstall_signal_handlers
-
-            uninstall_signal_handlers()
-        except Exception:  # noqa: S110 - rclpy without signal handlers
-            pass
-        previous = {}
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            previous[sig] = signal.signal(sig, self._on_signal)
-        return previous
-
-    @staticmethod
-    def _restore_signals(previous: dict[int, Any]) -> None:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
     # --- observation --------------------------------------------------------------------
     def status(self) -> dict[str, ComponentInfo]:
