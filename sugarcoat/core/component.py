@@ -7,7 +7,7 @@ The class is glue; the work is done by collaborators:
 :class:`~sugarcoat.core.services.ComponentServices` (execute_method, configure_from_file,
 replace_topic), :mod:`~sugarcoat.core.run_types` (timed/event/server/action_server),
 :class:`~sugarcoat.core.status.StatusPublisher` and
-:class:`~sugarcoat.core.fallbacks.FallbackRunner`; the lifecycle glue and the
+:class:`~sugarcoat.core.fallback_runner.FallbackRunner`; the lifecycle glue and the
 start/stop/restart actions live in :class:`~sugarcoat.core.lifecycle.LifecycleActions`.
 
 Lifecycle:
@@ -42,7 +42,8 @@ from sugarcoat.config import BaseComponentConfig, deep_merge, load_config_file, 
 from sugarcoat.errors import ComponentError, ConfigError
 from sugarcoat.utils import ACTION_ATTR, ActionSpec
 
-from .fallbacks import ComponentFallbacks, FallbackRunner
+from .fallback_runner import FallbackRunner
+from .fallbacks import ComponentFallbacks
 from .goal_policy import GoalPolicy
 from .helpers import ComponentHelpers, TopicProcessors
 from .io_wiring import IOWiring

@@ -8,7 +8,7 @@ each owner gets a real :class:`~sugarcoat.core.event_watcher.EventWatcher` drive
 :class:`~sugarcoat.scenario.doubles.RecordingContext`, hosted component methods and
 fallback actions on a :class:`~sugarcoat.scenario.doubles.ComponentDouble`, and a
 ``status`` step drives the component's real
-:class:`~sugarcoat.core.fallbacks.FallbackRunner` ticking at its ``fallback_rate``.
+:class:`~sugarcoat.core.fallback_runner.FallbackRunner` ticking at its ``fallback_rate``.
 """
 
 from __future__ import annotations
@@ -37,7 +37,8 @@ class _Fallbacks:
     def __init__(self, double: ComponentDouble, data: dict[str, Any], rate: float,
                  ctx: RecordingContext, clock: VirtualClock) -> None:
         from sugarcoat.actions import build_action
-        from sugarcoat.core.fallbacks import ComponentFallbacks, FallbackRunner, SpecRef
+        from sugarcoat.core.fallback_runner import FallbackRunner
+        from sugarcoat.core.fallbacks import ComponentFallbacks, SpecRef
         from sugarcoat.core.status import Status
 
         fbs = ComponentFallbacks.from_dict(data, owner=double.get_name())

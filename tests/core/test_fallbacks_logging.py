@@ -20,7 +20,8 @@ import pytest
 import sugarcoat
 from sugarcoat import actions
 from sugarcoat.core.action import ActionContext
-from sugarcoat.core.fallbacks import ComponentFallbacks, Fallback, FallbackRunner
+from sugarcoat.core.fallback_runner import FallbackRunner
+from sugarcoat.core.fallbacks import ComponentFallbacks, Fallback
 from sugarcoat.core.status import Status
 from sugarcoat.demo.flaky import FlakyComponent, FlakyConfig
 from sugarcoat.logs import LOG_LEVELS, log_at

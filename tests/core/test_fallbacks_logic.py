@@ -6,7 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sugarcoat.core.fallbacks import ComponentFallbacks, Fallback, FallbackRunner, TickResult
+from sugarcoat.core.fallback_runner import FallbackRunner, TickResult
+from sugarcoat.core.fallbacks import ComponentFallbacks, Fallback
 from sugarcoat.core.status import Status
 from sugarcoat.errors import FallbackError
 

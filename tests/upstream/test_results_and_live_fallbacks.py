@@ -9,7 +9,7 @@ from typing import Any
 import pytest
 
 from sugarcoat.core import Action, ComponentFallbacks, Fallback
-from sugarcoat.core.fallbacks import FallbackRunner
+from sugarcoat.core.fallback_runner import FallbackRunner
 from sugarcoat.core.services import execute_action
 from sugarcoat.core.status import Status
 from sugarcoat.io import Topic
