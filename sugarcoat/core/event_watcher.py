@@ -21,9 +21,6 @@ name and recorded in the trace; it never stops the watcher.
 from __future__ import annotations
 
 import collections
-import heapq
-import itertools
-import queue
 import threading
 import time
 from collections.abc import Callable, Iterable, Mapping
@@ -34,6 +31,8 @@ from sugarcoat.core.blackboard import EventBlackboardEntry
 from sugarcoat.core.event import Event, EventEvaluator, Firing
 from sugarcoat.core.trace import ActionOutcome, TraceRecord, TraceRecorder
 from sugarcoat.errors import EventError
+
+from .watcher_threads import Scheduler, Workers
 
 __all__ = ["EventWatcher", "as_actions", "split_by_owner"]
 
@@ -85,112 +84,6 @@ def _summary(result: Any) -> str:
         return "returned False"
     text = repr(result)
     return text if len(text) <= 200 else text[:197] + "..."
-
-
-class _Scheduler:
-    """One thread running callbacks at deadlines; sleeps until the earliest one."""
-
-    def __init__(self, name: str) -> None:
-        self._heap: list[tuple[float, int, Callable[[], None]]] = []
-        self._cond = threading.Condition()
-        self._seq = itertools.count()
-        self._stop = False
-        self._thread: threading.Thread | None = None
-        self._name = name
-
-    def schedule(self, when: float, fn: Callable[[], None]) -> None:
-        with self._cond:
-            if self._stop:
-                return
-            heapq.heappush(self._heap, (when, next(self._seq), fn))
-            if self._thread is None:
-                self._thread = threading.Thread(target=self._loop, name=self._name, daemon=True)
-                self._thread.start()
-            self._cond.notify()
-
-    def _loop(self) -> None:
-        while True:
-            with self._cond:
-                while not self._stop:
-                    if self._heap and self._heap[0][0] <= time.monotonic():
-                        break
-                    wait = self._heap[0][0] - time.monotonic() if self._heap else None
-                    self._cond.wait(wait)
-                if self._stop:
-                    return
-                _, _, fn = heapq.heappop(self._heap)
-            try:
-                fn()
-            except Exception:  # noqa: S110 - the callbacks log their own failures
-                pass
-
-    def stop(self) -> None:
-        with self._cond:
-            self._stop = True
-            self._heap.clear()
-            self._cond.notify_all()
-        if self._thread is not None and self._thread is not threading.current_thread():
-            self._thread.join(timeout=5.0)
-
-
-class _Workers:
-    """Up to ``count`` threads draining event slots from one SimpleQueue (a cheap C hand-off).
-
-    Threads are started on demand: a new one only when every existing one is busy.
-    """
-
-    def __init__(self, count: int, name: str, target: Callable[[Any], None]) -> None:
-        self._q: queue.SimpleQueue[Any] = queue.SimpleQueue()
-        self._target = target
-        self._max = max(1, count)
-        self._name = name
-        self._threads: list[threading.Thread] = []
-        self._idle = 0
-        self._lock = threading.Lock()
-        self._spawn()
-
-    def _spawn(self) -> None:
-        t = threading.Thread(target=self._loop, name=f"{self._name}-{len(self._threads)}",
-                             daemon=True)
-        self._threads.append(t)
-        t.start()
-
-    def _loop(self) -> None:
-        get, target, lock = self._q.get, self._target, self._lock
-        while True:
-            with lock:
-                self._idle += 1
-            item = get()
-            with lock:
-                self._idle -= 1
-            if item is None:
-                return
-            target(item)
-
-    def submit(self, item: Any) -> None:
-        self._q.put(item)
-        if self._idle == 0 and len(self._threads) < self._max:
-            with self._lock:
-                if self._idle == 0 and len(self._threads) < self._max:
-                    self._spawn()
-
-    @property
-    def size(self) -> int:
-        """Threads started so far."""
-        return len(self._threads)
-
-    def shutdown(self, wait: bool = True, timeout: float = 10.0) -> None:
-        with self._lock:
-            threads = list(self._threads)
-            self._max = 0  # no more spawning
-        for _ in threads:
-            self._q.put(None)
-        if wait:
-            me = threading.current_thread()
-            deadline = time.monotonic() + timeout
-            for t in threads:
-                if t is not me:
-                    t.join(timeout=max(0.0, deadline - time.monotonic()))
 
 
 class _EventSlot:
@@ -247,8 +140,8 @@ class EventWatcher:
         self._bb: dict[str, EventBlackboardEntry] = {}
         self._lock = threading.Lock()
         self._eval_lock = threading.Lock()
-        self._pool: _Workers | None = None
-        self._scheduler: _Scheduler | None = None
+        self._pool: Workers | None = None
+        self._scheduler: Scheduler | None = None
         self._running = False
         self._subscribe = True
         self._owner = node.get_name() if hasattr(node, "get_name") else ""
@@ -337,8 +230,8 @@ class EventWatcher:
             self._running = True
             clock = self._clock
             if clock is None:
-                self._pool = _Workers(self._max_workers, f"events-{self._owner}", self._drain)
-                self._scheduler = _Scheduler(f"event-deadlines-{self._owner}")
+                self._pool = Workers(self._max_workers, f"events-{self._owner}", self._drain)
+                self._scheduler = Scheduler(f"event-deadlines-{self._owner}")
             else:
                 self._pool = clock.workers(self._max_workers, f"events-{self._owner}",
                                            self._drain)
