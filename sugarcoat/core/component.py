@@ -30,18 +30,22 @@ from __future__ import annotations
 
 import threading
 import traceback
-import typing
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
-from rclpy.logging import LoggingSeverity
 
-from sugarcoat.config import BaseComponentConfig, deep_merge, load_config_file, structure
-from sugarcoat.errors import ComponentError, ConfigError
-from sugarcoat.utils import ACTION_ATTR, ActionSpec
+from sugarcoat.config import BaseComponentConfig
+from sugarcoat.errors import ComponentError
 
+from .component_config import (
+    LOG_SEVERITIES,
+    annotated_config_class,
+    initial_config,
+    load_config_file_into,
+)
+from .decorators import ActionSpec, collect_actions
 from .fallback_runner import FallbackRunner
 from .fallbacks import ComponentFallbacks
 from .goal_policy import GoalPolicy
@@ -62,26 +66,6 @@ _SUCCESS = TransitionCallbackReturn.SUCCESS
 #: seconds deactivate/cleanup wait for a running ``_execution_step`` before going on anyway
 STEP_STOP_WAIT_S = 2.0
 _FAILURE = TransitionCallbackReturn.FAILURE
-_LEVELS = {
-    "debug": LoggingSeverity.DEBUG,
-    "info": LoggingSeverity.INFO,
-    "warn": LoggingSeverity.WARN,
-    "error": LoggingSeverity.ERROR,
-}
-
-
-def _collect_actions(cls: type) -> dict[str, ActionSpec]:
-    """Decorated methods along the MRO. An override keeps its base's registration (the
-    action is known by name); overriding with a non-callable removes it."""
-    found: dict[str, ActionSpec] = {}
-    for klass in reversed(cls.__mro__):
-        for name, value in vars(klass).items():
-            spec = getattr(value, ACTION_ATTR, None)
-            if isinstance(spec, ActionSpec):
-                found[name] = spec
-            elif name in found and not callable(value):
-                del found[name]
-    return found
 
 
 class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleActions,
@@ -118,7 +102,7 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        cls._sugarcoat_actions = _collect_actions(cls)
+        cls._sugarcoat_actions = collect_actions(cls)
 
     def __init__(
         self,
@@ -139,24 +123,7 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
         self._record_node(check_node_name(component_name), kwargs)
         self.main_action_name: str | None = main_action_name
         self.main_srv_name: str | None = main_srv_name
-        cfg_cls = self.config_class()
-        if config is None:
-            self.config = cfg_cls()
-            self._explicit_config: dict[str, Any] = {}
-        elif isinstance(config, Mapping):
-            self.config = structure(cfg_cls, config, path="config")
-            self._explicit_config = dict(config)
-        elif isinstance(config, cfg_cls):
-            self.config = config
-            defaults = cfg_cls().asdict()
-            self._explicit_config = {
-                k: v for k, v in config.asdict().items() if defaults.get(k) != v
-            }
-        else:
-            raise ConfigError(
-                f"config of {type(self).__name__} must be a {cfg_cls.__name__}",
-                path="config", expected=cfg_cls.__name__, got=type(config).__name__,
-            )
+        self.config, self._explicit_config = initial_config(type(self), config)
         ctx = kwargs.get("context")
         if ctx is not None and not ros_ready(ctx):
             raise ComponentError(
@@ -234,19 +201,7 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
         """The config class: the annotation of ``__init__``'s ``config`` parameter, from the
         nearest class of the MRO that annotates it (a subclass whose ``__init__`` does not
         inherits its parent's), else BaseComponentConfig."""
-        for klass in cls.__mro__:
-            init = vars(klass).get("__init__")
-            if init is None:
-                continue
-            try:
-                hint = typing.get_type_hints(init).get("config")
-            except Exception:  # noqa: BLE001 - unresolvable annotations: look further up
-                continue
-            candidates = typing.get_args(hint) or (hint,)
-            for c in candidates:
-                if isinstance(c, type) and issubclass(c, BaseComponentConfig):
-                    return c
-        return BaseComponentConfig
+        return annotated_config_class(cls)
 
     @classmethod
     def get_actions(cls) -> dict[str, ActionSpec]:
@@ -473,12 +428,11 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
     def _load_config_file(self) -> None:
         if not self.config_file:
             return
-        data = load_config_file(self.config_file, section=self.get_name())
-        merged = deep_merge(deep_merge(self.config.asdict(), data), self._explicit_config)
-        self.config.copy_from(structure(type(self.config), merged, path=self.config_file))
+        load_config_file_into(self.config, self._explicit_config, self.config_file,
+                              self.get_name())
 
     def _apply_log_level(self) -> None:
-        level = _LEVELS.get(self.config.log_level)
+        level = LOG_SEVERITIES.get(self.config.log_level)
         if level is not None:
             self.get_logger().set_level(level)
 
@@ -550,4 +504,4 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
         return self._goal_policy.preempted(goal_handle)
 
 
-BaseComponent._sugarcoat_actions = _collect_actions(BaseComponent)
+BaseComponent._sugarcoat_actions = collect_actions(BaseComponent)

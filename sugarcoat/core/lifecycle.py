@@ -18,10 +18,10 @@ from typing import Any
 from rclpy.lifecycle import TransitionCallbackReturn
 
 from sugarcoat.config import BaseAttrs, deep_merge, structure
+from sugarcoat.core.decorators import component_action
 from sugarcoat.errors import ComponentError, ConfigError
 from sugarcoat.limits import MAX_WAIT_S, check_seconds
 from sugarcoat.protocol.lifecycle import TRANSITION_IDS, execute
-from sugarcoat.utils import component_action
 
 from .parameters import nest_name
 

@@ -8,14 +8,13 @@ from typing import Optional
 import pytest
 
 from sugarcoat.core.component import BaseComponent
-from sugarcoat.errors import ComponentError, LifecycleError
-from sugarcoat.utils import (
+from sugarcoat.core.decorators import (
     ActionSpec,
-    action_handler,
     component_action,
     component_fallback,
     get_action_spec,
 )
+from sugarcoat.errors import ComponentError, LifecycleError
 
 
 class Decorated(BaseComponent):
@@ -114,15 +113,11 @@ def test_actions_need_a_lifecycle_node() -> None:
         NotANode().act()
 
 
-def test_action_handler() -> None:
-    @action_handler
-    def good() -> list:
-        return []
+def test_sugarcoat_utils_re_exports_the_decorators() -> None:
+    """Upstream code imports the decorators from ``sugarcoat.utils``: the same objects."""
+    import sugarcoat.core.decorators as decorators
+    import sugarcoat.utils as utils
 
-    @action_handler
-    def bad() -> bool:
-        return True
-
-    assert good() == [] and good.__sugarcoat_action_handler__
-    with pytest.raises(ComponentError):
-        bad()
+    for name in utils.__all__:
+        assert getattr(utils, name) is getattr(decorators, name)
+    assert not hasattr(utils, "action_handler")
