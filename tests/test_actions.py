@@ -363,3 +363,18 @@ def test_build_action_resolves_topic_keys_and_aliases():
     live = actions.build_action("log", {"msg": "at ${bat.data}"},
                                 topics={"bat": Topic("/b9", "Float32")})
     assert live.resolved_arguments({"/b9": Float32(data=4.0)})[0] == ("at 4.0",)
+
+
+def test_every_builtin_of_the_grammar_has_a_factory_taking_its_parameters() -> None:
+    """The grammar table (protocol.actions) and the runtime factories agree."""
+    import inspect
+
+    from sugarcoat import actions
+    from sugarcoat.protocol.actions import BUILTIN_ACTIONS
+
+    for name, (_doc, params) in BUILTIN_ACTIONS.items():
+        factory = actions.SYSTEM_ACTIONS[name]
+        accepted = set(inspect.signature(factory).parameters)
+        mapping = actions._SPEC_KEYS.get(name, {})
+        for p in params:
+            assert mapping.get(p.name, p.name) in accepted, (name, p.name)

@@ -22,6 +22,7 @@ from typing import Any
 import attrs
 
 from sugarcoat.errors import FallbackError
+from sugarcoat.protocol.actions import TARGETED_ACTIONS, own_method_kwargs
 
 __all__ = [
     "Fallback",
@@ -30,14 +31,6 @@ __all__ = [
     "SpecRef",
     "describe_action",
 ]
-
-
-# system actions that, in a fallback without ``component``, mean the component's own method
-# (with the system-file parameter names mapped to the method's)
-_SELF_KWARGS: dict[str, dict[str, str]] = {
-    "start": {}, "stop": {}, "restart": {}, "set_param": {},
-    "reconfigure": {"config": "new_config", "config_file": "new_config"},
-}
 
 
 class MethodRef:
@@ -125,10 +118,9 @@ def _item_from_data(item: Any, owner: str | None = None) -> Callable[[], Any]:
             return MethodRef(str(item["method"]), item.get("kwargs") or {})
         name = item.get("action")
         params = {k: v for k, v in item.items() if k != "action"}
-        if "component" in params or name not in _SELF_KWARGS:
+        if "component" in params or name not in TARGETED_ACTIONS:
             return SpecRef(item)
-        renames = _SELF_KWARGS[str(name)]
-        return MethodRef(str(name), {renames.get(k, k): v for k, v in params.items()})
+        return MethodRef(str(name), own_method_kwargs(str(name), params))
     raise FallbackError("a fallback action is a name or a map", got=item)
 
 

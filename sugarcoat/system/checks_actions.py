@@ -18,6 +18,7 @@ from sugarcoat.errors import (
     SugarcoatError,
     short_repr,
 )
+from sugarcoat.protocol.actions import BUILTIN_ACTIONS, TARGETED_ACTIONS, parse_action
 from sugarcoat.system.conditions import (
     ConditionSyntaxError,
     FieldTruth,
@@ -25,13 +26,11 @@ from sugarcoat.system.conditions import (
     parse_condition,
 )
 from sugarcoat.system.diagnostics import PathT, did_you_mean
-from sugarcoat.system.model import BUILTIN_ACTIONS
 from sugarcoat.system.registry import ComponentInfo
 from sugarcoat.system.typecheck import LIVE_VALUE, check_msg_fields, field_info, fits, live_refs
 
-__all__ = ["ActionChecks", "TARGETED_ACTIONS", "issue_message", "issue_path"]
+__all__ = ["ActionChecks", "issue_message", "issue_path"]
 
-TARGETED_ACTIONS = ("start", "stop", "restart", "reconfigure", "set_param", "set_params")
 _IFACE = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)/(srv|action)/([A-Za-z][A-Za-z0-9_]*)$")
 _ISSUE_PART = re.compile(r"\.?([^.\[\]]+)|\[(\d+)\]")
 
@@ -94,19 +93,16 @@ class ActionChecks:
     def check_action(self, act: Any, path: PathT, owner: str | None,
                      event_topics: set[str] | None) -> None:
         """One action of an event (``owner`` None) or of a fallback (``owner`` set)."""
-        if isinstance(act, str):
-            name, params, npath = act, {}, path
-        elif isinstance(act, dict) and isinstance(act.get("action"), str):
-            name, npath = act["action"], path + ("action",)
-            params = {k: v for k, v in act.items() if k != "action"}
-        else:
+        ref = parse_action(act, owner)
+        if ref is None:
             return
+        name, npath = ref.action, path if ref.bare else path + ("action",)
+        params = {} if ref.bare else {k: v for k, v in act.items() if k != "action"}
         self.check_live(params, path, event_topics, fallback_of=owner)
-        if "." in name:
-            comp, _, method = name.partition(".")
-            self.check_method(comp, method, _m(params.get("args")), npath, path,
-                              bare=isinstance(act, str))
-        elif owner is not None and isinstance(act, str):
+        if ref.qualified:
+            self.check_method(str(ref.component), str(ref.method), ref.params, npath, path,
+                              bare=ref.bare)
+        elif ref.is_method:  # a bare name in a fallback: the owner's own action
             info = self.infos.get(owner)
             if info is None:
                 return
@@ -117,7 +113,7 @@ class ActionChecks:
                 return
             self.check_method(owner, name, {}, npath, path, bare=True)
         elif name in BUILTIN_ACTIONS:
-            if isinstance(act, str):
+            if ref.bare:
                 need = [p.name for p in BUILTIN_ACTIONS[name][1] if p.required]
                 if owner is None and name in TARGETED_ACTIONS:
                     self.error(npath, f"'{name}' needs a component in an event",

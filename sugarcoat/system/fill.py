@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from typing import Any
 
+from sugarcoat.protocol.actions import parse_action
 from sugarcoat.system.diagnostics import PathT
 from sugarcoat.system.load import Document
 from sugarcoat.system.model import (
-    BUILTIN_ACTIONS,
     FALLBACK_KEYS,
     ActionSpec,
     ComponentSpec,
@@ -55,26 +55,13 @@ class _Filler:
         return self.topic(value, None, path)
 
     def action(self, value: Any, path: PathT, owner: str | None) -> ActionSpec:
-        loc = self.doc.loc(path)
-        if isinstance(value, str):
-            if "." in value:
-                comp, _, method = value.partition(".")
-                return ActionSpec(action=value, component=comp, method=method, loc=loc)
-            return ActionSpec(action=value, component=owner, method=value, loc=loc)
-        name = value["action"]
-        params = {k: v for k, v in value.items() if k != "action"}
-        if "." in name:
-            comp, _, method = name.partition(".")
-            return ActionSpec(action=name, component=comp, method=method,
-                              params=dict(_d(params.get("args"))), loc=loc)
-        comp = params.pop("component", None)
-        targeted = name in BUILTIN_ACTIONS and any(
-            p.name == "component" for p in BUILTIN_ACTIONS[name][1])
-        if comp is None and targeted:
-            comp = owner
-        if name == "publish_message" and "topic" in params:
+        ref = parse_action(value, owner)
+        assert ref is not None  # noqa: S101 - validated before filling
+        params = dict(ref.params)
+        if ref.action == "publish_message" and "topic" in params:
             params["topic"] = self.ref(params["topic"], path + ("topic",))
-        return ActionSpec(action=name, component=comp, params=params, loc=loc)
+        return ActionSpec(action=ref.action, component=ref.component, method=ref.method,
+                          params=params, loc=self.doc.loc(path))
 
     def do(self, value: Any, path: PathT, owner: str | None) -> list[ActionSpec]:
         if isinstance(value, list):

@@ -13,6 +13,13 @@ from typing import Any
 
 import attrs
 
+from sugarcoat.protocol.actions import (
+    BUILTIN_ACTIONS,
+    NAME_PATTERN,
+    TARGETED_ACTIONS,
+    TOPIC_REF,
+    ParamSpec,
+)
 from sugarcoat.protocol.health import FALLBACK_LEVELS
 from sugarcoat.system.conditions import ConditionNode
 from sugarcoat.system.tomlpos import Loc
@@ -43,7 +50,7 @@ __all__ = [
     "field",
 ]
 
-IDENT = r"^[A-Za-z][A-Za-z0-9_]*$"
+IDENT = NAME_PATTERN
 # ``~`` only as ``~/name`` (ROS refuses ``~name``); no trailing ``/`` (ROS refuses it).
 TOPIC_NAME = r"^(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$"
 # Unambiguous (no nested quantifiers): linear time on any input, no ReDoS.
@@ -51,8 +58,7 @@ NAMESPACE = r"^(/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*|/?)$"
 ACTION_NAME = r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$"
 SUPPORTED_VERSIONS = (1,)
 FALLBACK_KEYS = FALLBACK_LEVELS
-COMPONENT_BUILTIN_ACTIONS = ("start", "stop", "restart", "reconfigure", "set_param",
-                             "set_params")
+COMPONENT_BUILTIN_ACTIONS = TARGETED_ACTIONS
 RUN_TYPES = ("timed", "event", "server", "action_server")
 ARG_TYPES = ("str", "int", "float", "bool")
 
@@ -76,66 +82,7 @@ def _loc() -> Any:
     return field("source location", internal=True, default=None, eq=False, repr=False)
 
 
-@attrs.define(frozen=True)
-class ParamSpec:
-    """One parameter of a built-in action: its key, JSON Schema, and whether it is required."""
-
-    name: str
-    schema: dict[str, Any]
-    doc: str
-    required: bool = False
-
-
-_TOPIC_REF: dict[str, Any] = {
-    "if": {"type": "object"},
-    "then": {"$ref": "#/$defs/TopicSpec"},
-    "else": {"type": "string", "pattern": IDENT},
-}
-_COMP = ParamSpec("component", {"type": "string", "pattern": IDENT},
-                  "the component (default in a fallback: the component itself)")
-
-BUILTIN_ACTIONS: dict[str, tuple[str, tuple[ParamSpec, ...]]] = {
-    "start": ("Activate a component.", (_COMP,)),
-    "stop": ("Deactivate a component.", (_COMP,)),
-    "restart": ("Deactivate then activate a component.", (
-        _COMP, ParamSpec("wait_time", {"type": "number", "minimum": 0},
-                         "seconds to wait between stop and start"))),
-    "reconfigure": ("Reconfigure a component from a map or a file.", (
-        _COMP,
-        ParamSpec("config", {"type": "object"}, "configuration keys to set"),
-        ParamSpec("config_file", {"type": "string"}, "a configuration file"),
-        ParamSpec("keep_alive", {"type": "boolean"}, "reconfigure without deactivating"))),
-    "set_param": ("Set one configuration parameter of a component.", (
-        _COMP,
-        ParamSpec("name", {"type": "string"}, "the parameter's name", True),
-        ParamSpec("value", {}, "its new value", True),
-        ParamSpec("keep_alive", {"type": "boolean"}, "set it without deactivating"))),
-    "set_params": ("Set several configuration parameters of a component.", (
-        _COMP,
-        ParamSpec("params", {"type": "object"}, "map of parameter name to value", True),
-        ParamSpec("keep_alive", {"type": "boolean"}, "set them without deactivating"))),
-    "publish_message": ("Publish a message on a topic (once, or at a rate).", (
-        ParamSpec("topic", _TOPIC_REF, "a topic key or an inline topic", True),
-        ParamSpec("msg", {"type": "object"}, "the message's fields", True),
-        ParamSpec("rate", {"type": "number", "exclusiveMinimum": 0}, "publish at this rate (Hz)"),
-        ParamSpec("duration", {"type": "number", "exclusiveMinimum": 0},
-                  "keep publishing for this long (s)"),
-        ParamSpec("frame_id", {"type": "string"},
-                  "frame_id of a stamped message (a ${topic.field} live value too)"))),
-    "call_service": ("Call a ROS service.", (
-        ParamSpec("service", {"type": "string", "minLength": 1}, "the service name", True),
-        ParamSpec("type", {"type": "string", "minLength": 1},
-                  "the service type, e.g. std_srvs/srv/Trigger", True),
-        ParamSpec("request", {"type": "object"}, "the request's fields"))),
-    "send_goal": ("Send a goal to a ROS action server.", (
-        ParamSpec("server", {"type": "string", "minLength": 1}, "the action server name", True),
-        ParamSpec("type", {"type": "string", "minLength": 1}, "the action type", True),
-        ParamSpec("goal", {"type": "object"}, "the goal's fields"))),
-    "log": ("Write a log line.", (
-        ParamSpec("msg", {"type": "string"}, "the text; ${topic.field} is filled in", True),
-        ParamSpec("level", {"enum": ["debug", "info", "warn", "error"], "default": "info"},
-                  "the log level"))),
-}
+_TOPIC_REF = TOPIC_REF
 
 
 @attrs.define(kw_only=True)

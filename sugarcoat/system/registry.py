@@ -26,8 +26,8 @@ from typing import Any
 import attrs
 
 from sugarcoat.errors import ComponentError
+from sugarcoat.protocol.actions import BUILTIN_ACTIONS, TARGETED_ACTIONS
 from sugarcoat.system.diagnostics import did_you_mean
-from sugarcoat.system.model import BUILTIN_ACTIONS, COMPONENT_BUILTIN_ACTIONS
 
 __all__ = [
     "COMPONENT_GROUP",
@@ -200,7 +200,7 @@ def _params_of(fn: Any, spec: Any) -> tuple[tuple[ParamInfo, ...], bool]:
 def actions_of(cls: type) -> dict[str, ActionInfo]:
     """The built-in actions plus ``cls.get_actions()`` (``@component_action``/``_fallback``)."""
     out = {n: ActionInfo(n, _BUILTIN_DOCS[n], "builtin", var_kwargs=True)
-           for n in COMPONENT_BUILTIN_ACTIONS}
+           for n in TARGETED_ACTIONS}
     getter = getattr(cls, "get_actions", None)
     found: Mapping[str, Any] = {}
     if callable(getter):
@@ -219,7 +219,7 @@ def actions_of(cls: type) -> dict[str, ActionInfo]:
             desc = doc.strip().splitlines()[0] if doc else ""
         kind = getattr(spec, "kind", "action") or "action"
         kind = str(getattr(kind, "value", kind))
-        if name in COMPONENT_BUILTIN_ACTIONS:
+        if name in TARGETED_ACTIONS:
             kind = "builtin"
         out[name] = ActionInfo(name, str(desc), kind, params, var_kw)
     return out

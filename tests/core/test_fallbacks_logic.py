@@ -247,3 +247,22 @@ def test_giveup_actions_that_succeed_are_done_and_the_failure_stays() -> None:
     assert r.tick() == ("exhausted", "on_giveup", None)
     assert (a.calls, g1.calls, g2.calls) == (1, 1, 2)
     assert s.is_component_fail and r.given_up
+
+
+def test_a_fallback_set_params_without_component_sets_its_own_params(ros_context) -> None:
+    """Regression: ``{action: set_params, params: {...}}`` in a fallback (validated, its
+    component defaulting to the owner) became a system action without a component."""
+    from sugarcoat.core.fallbacks import MethodRef
+    from sugarcoat.demo.flaky import FlakyComponent
+
+    data = {"on_any_fail": {"do": {"action": "set_params", "params": {"fail_after": 0.0}}}}
+    assert isinstance(ComponentFallbacks.from_dict(data, owner="fp").on_any_fail.actions[0],
+                      MethodRef)
+    comp = FlakyComponent("fp", fallbacks=data, context=ros_context)
+    try:
+        comp.trigger_configure()
+        assert comp.config.fail_after != 0.0
+        assert comp.fallbacks.on_any_fail.actions[0]() is True
+        assert comp.config.fail_after == 0.0
+    finally:
+        comp.destroy_node()
