@@ -369,12 +369,12 @@ def test_every_builtin_of_the_grammar_has_a_factory_taking_its_parameters() -> N
     """The grammar table (protocol.actions) and the runtime factories agree."""
     import inspect
 
-    from sugarcoat import actions
+    from sugarcoat.actions import SYSTEM_ACTIONS, registry
     from sugarcoat.protocol.actions import BUILTIN_ACTIONS
 
     for name, (_doc, params) in BUILTIN_ACTIONS.items():
-        factory = actions.SYSTEM_ACTIONS[name]
+        factory = SYSTEM_ACTIONS[name]
         accepted = set(inspect.signature(factory).parameters)
-        mapping = actions._SPEC_KEYS.get(name, {})
+        mapping = registry._SPEC_KEYS.get(name, {})
         for p in params:
             assert mapping.get(p.name, p.name) in accepted, (name, p.name)
