@@ -445,11 +445,8 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
     def _start_events(self) -> None:
         if not self._event_actions or self._event_watcher is not None:
             return
-        try:
-            from sugarcoat.core.event_watcher import EventWatcher
-        except ImportError:
-            self.get_logger().warning("events hosted but sugarcoat.core.event_watcher missing")
-            return
+        from sugarcoat.core.event_watcher import EventWatcher
+
         watcher = EventWatcher(self, callback_group=self.callback_group)
         for event, actions in self._event_actions:
             watcher.add(event, actions)

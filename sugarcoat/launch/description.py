@@ -237,11 +237,10 @@ class ComponentSpec:
 
 
 def _is_base_component(cls: type) -> bool:
-    """True for a BaseComponent subclass (checked by MRO: no import of the core needed)."""
-    return isinstance(cls, type) and any(
-        c.__name__ == "BaseComponent" and c.__module__ == "sugarcoat.core.component"
-        for c in cls.__mro__
-    )
+    """True for a BaseComponent subclass (``build`` runs where rclpy is initialised)."""
+    from sugarcoat.core.component import BaseComponent
+
+    return isinstance(cls, type) and issubclass(cls, BaseComponent)
 
 
 def resolve_class(spec: str, path: str | None = None) -> type:
@@ -283,17 +282,11 @@ def _topic_dicts(component: Any, attrs: tuple[str, ...]) -> list[dict[str, Any]]
 def describe_component(component: Any) -> ComponentSpec:
     """Describe a live component object so that it can be rebuilt in another process.
 
-    Uses ``component.to_spec()`` when the class provides one; otherwise reads its class,
-    name, namespace, ``config.asdict()``, input/output topics and fallbacks.
+    Reads its class, name, namespace, ``config.asdict()``, input/output topics and
+    fallbacks.
     """
     if isinstance(component, ComponentSpec):
         return component
-    if hasattr(component, "to_spec"):
-        spec = component.to_spec()
-        if isinstance(spec, ComponentSpec):
-            return spec
-        if isinstance(spec, dict):
-            return ComponentSpec.from_dict(spec)
     cls = type(component)
     name = component.get_name() if hasattr(component, "get_name") else component.name
     namespace = component.get_namespace() if hasattr(component, "get_namespace") else ""

@@ -224,11 +224,8 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         return backend
 
     def _make_monitor(self, backend: Any, names: list[str]) -> Any:
-        try:
-            from sugarcoat.core.monitor import Monitor
-        except ImportError:
-            _log.warning("sugarcoat.core.monitor is not available: no Monitor")
-            return None
+        from sugarcoat.core.monitor import Monitor
+
         extra: dict[str, Any] = {"namespace": self.namespace} if self.namespace else {}
         return Monitor(
             node_name=f"{self.name}_monitor_{self._suffix}",

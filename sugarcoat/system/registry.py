@@ -134,11 +134,9 @@ def _import(target: str, type_name: str) -> Any:
     return obj
 
 
-def _base_component() -> type | None:
-    try:
-        from sugarcoat.core.component import BaseComponent
-    except ImportError:
-        return None
+def _base_component() -> type:
+    from sugarcoat.core.component import BaseComponent
+
     return BaseComponent
 
 

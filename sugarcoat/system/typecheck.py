@@ -102,10 +102,6 @@ def fits(kind: str, value: Any) -> bool:
     return False
 
 
-def _kind_text(info: Any) -> str:
-    return f"{info.ros_type}"
-
-
 def check_literal(info: Any, op: str, value: Any, field_text: str) -> str | None:
     """Why ``field OP value`` is ill-typed, or ``None`` when it fits.
 
