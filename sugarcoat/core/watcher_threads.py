@@ -66,7 +66,9 @@ class Scheduler:
 class Workers:
     """Up to ``count`` threads draining event slots from one SimpleQueue (a cheap C hand-off).
 
-    Threads are started on demand: a new one only when every existing one is busy.
+    Threads are started on demand: a new one whenever more items wait than there are idle
+    threads to take them. (Deciding from the idle count alone let items pile up behind one
+    busy thread: a burst submitted before the only thread woke saw it "idle" every time.)
     """
 
     def __init__(self, count: int, name: str, target: Callable[[Any], None]) -> None:
@@ -75,11 +77,15 @@ class Workers:
         self._max = max(1, count)
         self._name = name
         self._threads: list[threading.Thread] = []
-        self._idle = 0
+        self._idle = 0  # threads not running ``target`` (a new one counts from its spawn)
+        self._queued = 0  # items submitted and not yet taken by a thread
         self._lock = threading.Lock()
-        self._spawn()
+        with self._lock:
+            self._spawn()
 
     def _spawn(self) -> None:
+        """Start one more thread; the caller holds ``_lock``."""
+        self._idle += 1
         t = threading.Thread(target=self._loop, name=f"{self._name}-{len(self._threads)}",
                              daemon=True)
         self._threads.append(t)
@@ -88,21 +94,22 @@ class Workers:
     def _loop(self) -> None:
         get, target, lock = self._q.get, self._target, self._lock
         while True:
-            with lock:
-                self._idle += 1
             item = get()
             with lock:
                 self._idle -= 1
+                self._queued -= 1
             if item is None:
                 return
             target(item)
+            with lock:
+                self._idle += 1
 
     def submit(self, item: Any) -> None:
+        with self._lock:
+            self._queued += 1
+            if self._queued > self._idle and len(self._threads) < self._max:
+                self._spawn()
         self._q.put(item)
-        if self._idle == 0 and len(self._threads) < self._max:
-            with self._lock:
-                if self._idle == 0 and len(self._threads) < self._max:
-                    self._spawn()
 
     @property
     def size(self) -> int:
@@ -113,6 +120,7 @@ class Workers:
         with self._lock:
             threads = list(self._threads)
             self._max = 0  # no more spawning
+            self._queued += len(threads)
         for _ in threads:
             self._q.put(None)
         if wait:
