@@ -9,6 +9,7 @@ from typing import Any
 
 from sugarcoat.core.action import FACTORY_ATTR, Action
 from sugarcoat.errors import ActionError
+from sugarcoat.protocol.component_types import ACTION_GROUP
 
 from .calls import call_component_action, send_action_goal, send_srv_request, trigger_service
 from .lifecycle import restart, start, stop
@@ -48,7 +49,7 @@ _SPEC_KEYS: dict[str, dict[str, str]] = {
 }
 
 
-def load_entry_point_actions(group: str = "sugarcoat.actions") -> dict[str, Callable[..., Any]]:
+def load_entry_point_actions(group: str = ACTION_GROUP) -> dict[str, Callable[..., Any]]:
     """The callables registered in entry point ``group`` (name → loaded object).
 
     An entry point that fails to load is skipped; :func:`get_action_factory` reports it.

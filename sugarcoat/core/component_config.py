@@ -6,7 +6,6 @@ What :class:`~sugarcoat.core.component.BaseComponent` does with ``config=`` /
 
 from __future__ import annotations
 
-import typing
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -15,6 +14,7 @@ from rclpy.logging import LoggingSeverity
 
 from sugarcoat.config import BaseComponentConfig, deep_merge, load_config_file, structure
 from sugarcoat.errors import ConfigError
+from sugarcoat.protocol.component_types import annotated_config
 
 __all__ = [
     "LOG_SEVERITIES",
@@ -34,20 +34,10 @@ LOG_SEVERITIES = {
 
 def annotated_config_class(cls: type) -> type[BaseComponentConfig]:
     """The annotation of ``__init__``'s ``config`` parameter, from the nearest class of
-    the MRO that annotates it, else BaseComponentConfig."""
-    for klass in cls.__mro__:
-        init = vars(klass).get("__init__")
-        if init is None:
-            continue
-        try:
-            hint = typing.get_type_hints(init).get("config")
-        except Exception:  # noqa: BLE001 - unresolvable annotations: look further up
-            continue
-        candidates = typing.get_args(hint) or (hint,)
-        for c in candidates:
-            if isinstance(c, type) and issubclass(c, BaseComponentConfig):
-                return c
-    return BaseComponentConfig
+    the MRO that annotates it, else BaseComponentConfig (see
+    :func:`sugarcoat.protocol.component_types.annotated_config`)."""
+    found = annotated_config(cls, lambda c: issubclass(c, BaseComponentConfig))
+    return found if found is not None else BaseComponentConfig
 
 
 def initial_config(component_cls: Any, config: Any

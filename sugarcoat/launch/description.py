@@ -9,17 +9,16 @@ pickled or evaluated: the class is resolved by import path or by its entry point
 
 from __future__ import annotations
 
-import importlib
 import json
 from dataclasses import dataclass, field
-from importlib import metadata
 from typing import Any
 
-from sugarcoat.errors import LaunchError
+from sugarcoat.errors import ComponentError, LaunchError
+from sugarcoat.protocol.component_types import COMPONENT_GROUP, find_type, load_type
 
 __all__ = ["ComponentSpec", "resolve_class", "describe_component", "ENTRY_POINT_GROUP"]
 
-ENTRY_POINT_GROUP = "sugarcoat.components"
+ENTRY_POINT_GROUP = COMPONENT_GROUP
 
 
 @dataclass
@@ -244,31 +243,25 @@ def _is_base_component(cls: type) -> bool:
 
 
 def resolve_class(spec: str, path: str | None = None) -> type:
-    """Resolve ``package.module:Class`` or an entry point name to a class (no eval)."""
-    if ":" in spec:
-        module_name, _, attr = spec.partition(":")
-        try:
-            obj: Any = importlib.import_module(module_name)
-            for part in attr.split("."):
-                obj = getattr(obj, part)
-        except (ImportError, AttributeError) as exc:
+    """Resolve ``package.module:Class`` or an entry point name to a class (no eval), by
+    the rules of :mod:`sugarcoat.protocol.component_types` (an entry point name offered
+    by several distributions is refused).
+
+    Raises:
+        LaunchError: unknown, ambiguous, not importable or not a class.
+    """
+    try:
+        target = find_type(spec)
+        if target is None:
             raise LaunchError(
-                f"cannot import component class {spec!r}: {exc}", path=path,
-                expected="an importable 'package.module:Class'", got=spec,
-                hint="install the package or put its directory on PYTHONPATH",
-            ) from exc
-        if not isinstance(obj, type):
-            raise LaunchError(f"{spec!r} is not a class", path=path, got=spec)
-        return obj
-    for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
-        if ep.name == spec:
-            return resolve_class(ep.value, path=path)
-    raise LaunchError(
-        f"unknown component type {spec!r}",
-        path=path,
-        expected=f"an entry point of {ENTRY_POINT_GROUP!r} or 'package.module:Class'",
-        got=spec,
-    )
+                f"unknown component type {spec!r}",
+                path=path,
+                expected=f"an entry point of {ENTRY_POINT_GROUP!r} or 'package.module:Class'",
+                got=spec,
+            )
+        return load_type(target, spec)
+    except ComponentError as exc:
+        raise LaunchError(exc.message, path=path, got=spec, hint=exc.hint) from exc
 
 
 def _topic_dicts(component: Any, attrs: tuple[str, ...]) -> list[dict[str, Any]]:

@@ -15,10 +15,7 @@ here ever calls ``rclpy.init`` or creates a node. Tests inject classes with
 from __future__ import annotations
 
 import functools
-import importlib
-import importlib.metadata as md
 import inspect
-import types
 import typing
 from collections.abc import Mapping
 from typing import Any
@@ -27,6 +24,16 @@ import attrs
 
 from sugarcoat.errors import ComponentError
 from sugarcoat.protocol.actions import BUILTIN_ACTIONS, TARGETED_ACTIONS
+from sugarcoat.protocol.component_types import (
+    ACTION_GROUP,
+    COMPONENT_GROUP,
+    annotated_config,
+    entry_points_of,
+    find_type,
+    load_type,
+    one_provider,
+    optional_args,
+)
 from sugarcoat.system.diagnostics import did_you_mean
 
 __all__ = [
@@ -40,8 +47,6 @@ __all__ = [
     "default_registry",
 ]
 
-COMPONENT_GROUP = "sugarcoat.components"
-ACTION_GROUP = "sugarcoat.actions"
 
 _BUILTIN_DOCS = {
     "start": "Activate the component.",
@@ -91,49 +96,6 @@ class ComponentInfo:
     origin: str = ""
 
 
-@functools.cache
-def entry_points_of(group: str) -> dict[str, list[tuple[str, str]]]:
-    """Entry points of a group: name → ``[(distribution, "module:attr"), ...]`` (deduplicated)."""
-    out: dict[str, list[tuple[str, str]]] = {}
-    for ep in md.entry_points(group=group):
-        dist = ep.dist.name if ep.dist is not None else "?"
-        item = (dist, ep.value)
-        if item not in out.setdefault(ep.name, []):
-            out[ep.name].append(item)
-    return out
-
-
-def _one_provider(group: str, name: str) -> str | None:
-    providers = entry_points_of(group).get(name)
-    if not providers:
-        return None
-    dists = sorted({d for d, _ in providers})
-    if len(providers) > 1:
-        raise ComponentError(
-            f"'{name}' is offered by several distributions: {', '.join(dists)}",
-            hint=f"uninstall one, or use an import path (package.module:Class) "
-                 f"instead of '{name}'", got=name)
-    return providers[0][1]
-
-
-def _import(target: str, type_name: str) -> Any:
-    module_name, _, attr = target.partition(":")
-    try:
-        obj: Any = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise ComponentError(f"cannot import module '{module_name}' for '{type_name}': {exc}",
-                             got=type_name) from exc
-    except Exception as exc:  # noqa: BLE001 - a broken plugin must not crash validation
-        raise ComponentError(f"importing '{module_name}' failed: {type(exc).__name__}: {exc}",
-                             got=type_name) from exc
-    for part in attr.split(".") if attr else []:
-        if not hasattr(obj, part):
-            raise ComponentError(f"module '{module_name}' has no attribute '{attr}'",
-                                 got=type_name)
-        obj = getattr(obj, part)
-    return obj
-
-
 def _base_component() -> type:
     from sugarcoat.core.component import BaseComponent
 
@@ -141,26 +103,21 @@ def _base_component() -> type:
 
 
 def _unwrap_optional(tp: Any) -> Any:
-    if typing.get_origin(tp) in (typing.Union, types.UnionType):
-        rest = [a for a in typing.get_args(tp) if a is not type(None)]
-        return rest[0] if len(rest) == 1 else tp
-    return tp
+    rest = optional_args(tp)
+    return rest[0] if len(rest) == 1 else tp
 
 
 def config_class_of(cls: type) -> type:
-    """A component's config class: ``cls.config_class()``, else ``__init__``'s annotation."""
+    """A component's config class: ``cls.config_class()``, else ``__init__``'s annotation
+    (an attrs class), else BaseComponentConfig."""
     getter = getattr(cls, "config_class", None)
     if callable(getter):
         found = getter()
         if isinstance(found, type):
             return found
-    try:
-        hints = typing.get_type_hints(cls.__init__)
-        tp = _unwrap_optional(hints.get("config"))
-        if isinstance(tp, type) and attrs.has(tp):
-            return tp
-    except Exception:  # noqa: BLE001 - unresolvable annotations fall back to the base
-        pass
+    annotated = annotated_config(cls, attrs.has)
+    if annotated is not None:
+        return annotated
     from sugarcoat.config import BaseComponentConfig
 
     return BaseComponentConfig
@@ -259,7 +216,7 @@ class Registry:
         """Whether ``name`` is a plugin action (raises when two distributions offer it)."""
         if name in self._extra_actions:
             return True
-        return self._use_eps and _one_provider(ACTION_GROUP, name) is not None
+        return self._use_eps and one_provider(ACTION_GROUP, name) is not None
 
     def component(self, type_name: str) -> ComponentInfo:
         """Resolve a component ``type``.
@@ -283,17 +240,15 @@ class Registry:
         injected = type_name in self._extra
         target: Any = self._extra.get(type_name)
         origin = "injected"
-        if target is None and self._use_eps:
-            target = _one_provider(COMPONENT_GROUP, type_name)
-            origin = f"entry point {type_name}"
-        if target is None and ":" in type_name:
-            target, origin = type_name, type_name
+        if target is None:
+            target = find_type(type_name, entry_points=self._use_eps)
+            origin = type_name if ":" in type_name else f"entry point {type_name}"
         if target is None:
             hint = did_you_mean(type_name, self.component_names()) or (
                 "use an entry point name (see `sugar components`) or package.module:Class")
             raise ComponentError(f"unknown component type '{type_name}'", hint=hint,
                                  got=type_name)
-        cls = _import(target, type_name) if isinstance(target, str) else target
+        cls = load_type(target, type_name) if isinstance(target, str) else target
         if not isinstance(cls, type):
             raise ComponentError(f"'{type_name}' is not a class", got=type_name)
         base = None if injected else _base_component()

@@ -49,3 +49,23 @@ def test_resolve_class_by_path_and_errors():
         resolve_class("os.path:join")
     with pytest.raises(LaunchError, match="unknown component type"):
         resolve_class("no.such.entry_point")
+
+
+def test_resolve_class_refuses_an_entry_point_offered_twice(monkeypatch) -> None:
+    """One rule with the validator: a name two distributions offer is refused (the
+    launcher used to take whichever came first)."""
+    from types import SimpleNamespace
+
+    from sugarcoat.protocol import component_types as ct
+
+    fake = [SimpleNamespace(name="Twice", value=v, dist=SimpleNamespace(name=d))
+            for v, d in (("tests.launch.components:TestNode", "one"), ("x:Y", "two"))]
+    monkeypatch.setattr(ct.md, "entry_points",
+                        lambda group: fake if group == ct.COMPONENT_GROUP else [])
+    ct.entry_points_of.cache_clear()
+    try:
+        with pytest.raises(LaunchError, match="several distributions: one, two") as info:
+            resolve_class("Twice", path="components.a.type")
+        assert info.value.path == "components.a.type" and "package.module:Class" in info.value.hint
+    finally:
+        ct.entry_points_of.cache_clear()

@@ -62,7 +62,9 @@ def test_entry_points_resolve_to_base_components() -> None:
 def test_a_name_offered_by_two_distributions_is_an_error(
         monkeypatch: pytest.MonkeyPatch) -> None:
     fake = {"x.dup": [("dist-a", "a.mod:C"), ("dist-b", "b.mod:C")]}
-    monkeypatch.setattr(reg, "entry_points_of",
+    from sugarcoat.protocol import component_types
+
+    monkeypatch.setattr(component_types, "entry_points_of",
                         lambda group: fake if group == reg.COMPONENT_GROUP else
                         {"act": [("dist-a", "a:f"), ("dist-c", "c:f")]})
     r = Registry()
