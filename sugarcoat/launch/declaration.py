@@ -49,6 +49,7 @@ class PackageDeclaration:
         components_to_activate_on_start: Sequence[Any] | None = None,
         depends_on: Mapping[str, Iterable[str]] | None = None,
         ros_log_level: str | None = None,
+        rclpy_log_level: str | None = None,
     ) -> None:
         """Add components (live nodes or :class:`ComponentSpec`) and their events.
 
@@ -64,6 +65,10 @@ class PackageDeclaration:
                 with a ``depends_on`` attribute of the components, if they have one.
             ros_log_level: log level of this package's components (``debug|info|warn|
                 error``; upstream's per-package level), set in their configs.
+            rclpy_log_level: level of ROS's own loggers (rcl, rmw, rclpy) where this
+                package's components run (``debug|info|warn|error|fatal``; see
+                :mod:`sugarcoat.launch.log_levels`: per process in processes mode, one for
+                the launcher's process in threads mode).
         """
         if self._backend is not None:
             raise LaunchError("add_pkg() after start()")
@@ -74,14 +79,17 @@ class PackageDeclaration:
                 got="processes" if multiprocessing else "threads",
             )
         names = [_name_of(c) for c in components]
-        if ros_log_level is not None:
-            _set_log_level(components, ros_log_level)
         if multiprocessing:  # refuse now what a component process could not run
             from sugarcoat.launch.fallback_description import describe_fallbacks
+            from sugarcoat.launch.processor_description import describe_processors
 
             for comp, name in zip(components, names, strict=True):
                 if not isinstance(comp, ComponentSpec):
                     describe_fallbacks(getattr(comp, "fallbacks", None), name)
+                    describe_processors(comp, name)
+        self._rclpy_levels.add(names, rclpy_log_level, bool(multiprocessing))
+        if ros_log_level is not None:
+            _set_log_level(components, ros_log_level)
         self._multiprocessing = bool(multiprocessing)
         self._components.extend(components)
         for comp, name in zip(components, names, strict=True):

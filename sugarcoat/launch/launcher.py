@@ -27,6 +27,7 @@ from sugarcoat.launch.control_serving import ControlServing
 from sugarcoat.launch.declaration import PackageDeclaration, _name_of
 from sugarcoat.launch.description import ComponentSpec, describe_component
 from sugarcoat.launch.giveup import GiveupActions
+from sugarcoat.launch.log_levels import RclpyLogLevels
 from sugarcoat.launch.memory import HeapTrimmer
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
@@ -107,6 +108,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         self._to_activate: list[str] = []
         self._events_actions: dict[Any, list[Any]] = {}
         self._giveup_hooks: list[Callable[[str], Any]] = []
+        self._rclpy_levels = RclpyLogLevels()
         self._multiprocessing: bool | None = None
         #: processes mode: ``{id(live component object): its fqn}`` (described, destroyed)
         self._described: dict[int, str] = {}
@@ -195,6 +197,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
                     spec.namespace = self.namespace
                 if self.config_file and not spec.config_file:
                     spec.config_file = self.config_file
+                spec.rclpy_log_level = spec.rclpy_log_level or self._rclpy_levels.of(spec.name)
                 specs.append(spec)
                 if not isinstance(comp, ComponentSpec):
                     comp.destroy_node()  # it lives in its own process from now on
@@ -210,6 +213,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             return backend
         from sugarcoat.launch.threads_backend import ThreadsBackend
 
+        self._rclpy_levels.apply_here()  # before the nodes: they log as they are made
         backend = ThreadsBackend(
             list(self._components),
             namespace=self.namespace,
@@ -338,6 +342,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         if self._run_lock is not None:
             self._run_lock.release()
             self._run_lock = None
+        self._rclpy_levels.restore()
         return unclean
 
     def bringup(self, duration: float | None = None,
