@@ -11,6 +11,7 @@ from typing import Any
 
 from sugarcoat.errors import LaunchError
 from sugarcoat.launch.description import ComponentSpec
+from sugarcoat.launch.upstream_api import check_package_args
 
 __all__ = ["PackageDeclaration"]
 
@@ -50,6 +51,8 @@ class PackageDeclaration:
         depends_on: Mapping[str, Iterable[str]] | None = None,
         ros_log_level: str | None = None,
         rclpy_log_level: str | None = None,
+        package_name: str | None = None,
+        executable_entry_point: str | None = "executable",
     ) -> None:
         """Add components (live nodes or :class:`ComponentSpec`) and their events.
 
@@ -69,6 +72,9 @@ class PackageDeclaration:
                 package's components run (``debug|info|warn|error|fatal``; see
                 :mod:`sugarcoat.launch.log_levels`: per process in processes mode, one for
                 the launcher's process in threads mode).
+            package_name: upstream's ROS package of the component executable; accepted
+                and not needed (a component process runs ``sugarcoat.launch.executable``).
+            executable_entry_point: upstream's executable name in that package; likewise.
         """
         if self._backend is not None:
             raise LaunchError("add_pkg() after start()")
@@ -78,6 +84,7 @@ class PackageDeclaration:
                 expected="threads" if not self._multiprocessing else "processes",
                 got="processes" if multiprocessing else "threads",
             )
+        check_package_args(package_name, executable_entry_point)
         names = [_name_of(c) for c in components]
         if multiprocessing:  # refuse now what a component process could not run
             from sugarcoat.launch.fallback_description import describe_fallbacks

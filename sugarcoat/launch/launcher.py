@@ -33,6 +33,7 @@ from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import ComponentInfo, LaunchResult
 from sugarcoat.launch.signals import SignalHandling
+from sugarcoat.launch.upstream_api import UpstreamLauncherAPI
 from sugarcoat.limits import MAX_WAIT_S, LimitError, check_seconds
 
 __all__ = ["Launcher"]
@@ -41,7 +42,8 @@ _log = logging.getLogger("sugarcoat.launch")
 _instances = itertools.count()
 
 
-class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling):
+class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling,
+               UpstreamLauncherAPI):
     """Brings components up as managed lifecycle nodes, in threads or processes.
 
     Args:
@@ -82,7 +84,9 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         exclusive: bool = False,
         share: Any = None,
     ) -> None:
-        if activation_timeout is None or activation_timeout <= 0:
+        if activation_timeout is None:  # upstream's default: ours
+            activation_timeout = 10.0
+        if activation_timeout <= 0:
             raise LaunchError("activation_timeout must be > 0", expected="> 0",
                               got=activation_timeout, path="launch.activation_timeout")
         self.namespace = namespace
@@ -345,7 +349,8 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         self._rclpy_levels.restore()
         return unclean
 
-    def bringup(self, duration: float | None = None,
+    def bringup(self, config_file: str | None = None, introspect: bool = False,
+                launch_debug: bool = False, *, duration: float | None = None,
                 on_tick: Callable[[], Any] | None = None,
                 tick_period: float = 0.5) -> LaunchResult:
         """Start, block until SIGINT/SIGTERM (or :meth:`request_shutdown`), stop.
@@ -354,6 +359,12 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         short; a third exits the process at once.
 
         Args:
+            config_file: upstream's argument: every component loads this file
+                (:meth:`configure`).
+            introspect: upstream's argument (it printed the ROS launch description): the
+                components and their modes are logged instead.
+            launch_debug: upstream's argument (ROS launch's debug output): no effect, there
+                is no ROS launch here.
             duration: stop by itself after this many seconds of running (None: until a
                 signal or :meth:`request_shutdown`).
             on_tick: called every ``tick_period`` seconds while running (the CLI's live
@@ -364,6 +375,11 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             DependencyCycleError, ActivationTimeoutError, LaunchError: bring-up failed
                 (everything started has been shut down).
         """
+        if config_file is not None:
+            self.configure(config_file)
+        if introspect:
+            _log.info("bring-up of %s (%s): %s", self.name, self.mode,
+                      ", ".join(_name_of(c) for c in self._components))
         previous = self._install_signals()
         try:
             try:

@@ -84,7 +84,12 @@ critical = Event(battery_topic.msg.data < 10.0, handle_once=True)
 
 
 def main(mode: str, seconds: float) -> int:
+    processes = mode == "processes"
     launcher = Launcher(activation_timeout=30.0)
+    # upstream runs a component process from a ROS package's executable: its recipes name
+    # them (here they are accepted; a component process needs no package)
+    package = {"package_name": "automatika_ros_sugar",
+               "executable_entry_point": "executable"} if processes else {}
     launcher.add_pkg(
         components=[battery, driver],
         events_actions={
@@ -92,8 +97,12 @@ def main(mode: str, seconds: float) -> int:
             composed: actions.log(msg="RECIPE composed fired at ${battery.data}"),
             critical: Action(method=driver.report, args=(battery_topic.msg.data,)),
         },
-        multiprocessing=mode == "processes",
+        multiprocessing=processes,
+        **package,
     )
+    if processes:
+        launcher.on_process_fail(max_retries=3)
+    launcher.fallback_rate = 5.0
     result = launcher.bringup(duration=seconds)
     print(f"RECIPE stopped ({result.reason}) exit={result.exit_code}", flush=True)
     return result.exit_code
