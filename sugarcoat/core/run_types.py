@@ -25,16 +25,20 @@ class ComponentRunType(enum.StrEnum):
     ACTION_SERVER = "action_server"
 
     @classmethod
-    def from_value(cls, value: str | ComponentRunType) -> ComponentRunType:
-        """Parse ``timed|event|server|action_server`` (case-insensitive)."""
+    def from_value(cls, value: Any) -> ComponentRunType:
+        """Parse ``timed|event|server|action_server`` (case-insensitive; upstream's
+        ``Timed|Event|Server|ActionServer`` and its enum members by name too)."""
         if isinstance(value, ComponentRunType):
             return value
-        try:
-            return cls(str(value).lower())
-        except ValueError:
-            raise ComponentError(
-                "unknown run type", expected=[m.value for m in cls], got=value
-            ) from None
+        if isinstance(value, enum.Enum):  # upstream's ComponentRunType member
+            value = value.value
+        text = str(value).lower()
+        for member in cls:
+            if text in (member.value, member.value.replace("_", "")):
+                return member
+        raise ComponentError(
+            "unknown run type", expected=[m.value for m in cls], got=value
+        )
 
 
 def snake_case(name: str) -> str:
