@@ -55,7 +55,13 @@ from .lifecycle import LifecycleActions
 from .node_init import DeferredNode, check_node_name, nodes_deferred, ros_ready
 from .parameters import ParameterBridge
 from .ports import check_ports
-from .run_types import ComponentRunType, RunTypeRunner, TimedRunner, make_runner
+from .run_types import (
+    ComponentRunType,
+    RunTypeAttribute,
+    RunTypeRunner,
+    TimedRunner,
+    make_runner,
+)
 from .services import ComponentServices
 from .status import Status, StatusPublisher
 from .transition_retry import TransitionRetry
@@ -91,6 +97,8 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
     """
 
     default_run_type: ClassVar[ComponentRunType] = ComponentRunType.TIMED
+    #: the run type (any name ``ComponentRunType.from_value`` reads, upstream's too)
+    run_type = RunTypeAttribute()
     #: action_server: a new goal preempts the running one (False: it is rejected)
     preempt_running_goal: ClassVar[bool] = True
     #: retries of a configure/activate that raised (core.transition_retry)

@@ -13,7 +13,7 @@ from typing import Any
 
 from sugarcoat.errors import ComponentError
 
-__all__ = ["ComponentRunType", "RunTypeRunner", "make_runner", "snake_case"]
+__all__ = ["RunTypeAttribute", "ComponentRunType", "RunTypeRunner", "make_runner", "snake_case"]
 
 
 class ComponentRunType(enum.StrEnum):
@@ -39,6 +39,22 @@ class ComponentRunType(enum.StrEnum):
         raise ComponentError(
             "unknown run type", expected=[m.value for m in cls], got=value
         )
+
+
+class RunTypeAttribute:
+    """A component's ``run_type``: whatever is assigned is parsed by
+    :meth:`ComponentRunType.from_value` (``comp.run_type = "ActionServer"`` as upstream)."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self._slot = f"_{name}_value"
+
+    def __get__(self, obj: Any, objtype: type | None = None) -> Any:
+        if obj is None:
+            return self
+        return obj.__dict__.get(self._slot, ComponentRunType.TIMED)
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        obj.__dict__[self._slot] = ComponentRunType.from_value(value)
 
 
 def snake_case(name: str) -> str:

@@ -60,3 +60,16 @@ def test_bringup_takes_upstream_arguments() -> None:
     assert list(params)[1:4] == ["config_file", "introspect", "launch_debug"]
     assert params["duration"].kind is inspect.Parameter.KEYWORD_ONLY
     assert Launcher(activation_timeout=None).activation_timeout > 0  # upstream's default
+
+
+def test_run_type_reads_upstream_names() -> None:
+    from sugarcoat.core.run_types import ComponentRunType
+
+    assert ComponentRunType.from_value("ActionServer") is ComponentRunType.ACTION_SERVER
+    assert ComponentRunType.from_value("Timed") is ComponentRunType.TIMED
+    comp = BaseComponent("api_run_type", run_type="Server")
+    assert comp.run_type is ComponentRunType.SERVER
+    comp.run_type = "ActionServer"  # upstream recipes assign it
+    assert comp.run_type is ComponentRunType.ACTION_SERVER
+    with pytest.raises(Exception, match="unknown run type"):
+        comp.run_type = "Sometimes"
