@@ -261,7 +261,9 @@ def resolve_class(spec: str, path: str | None = None) -> type:
             )
         return load_type(target, spec)
     except ComponentError as exc:
-        raise LaunchError(exc.message, path=path, got=spec, hint=exc.hint) from exc
+        raise LaunchError(exc.message, path=path, got=spec, hint=exc.hint,
+                          expected=exc.expected or "an importable 'package.module:Class'",
+                          ) from exc
 
 
 def _topic_dicts(component: Any, attrs: tuple[str, ...]) -> list[dict[str, Any]]:
