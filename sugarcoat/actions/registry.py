@@ -7,7 +7,7 @@ from collections.abc import Callable, Mapping
 from importlib.metadata import entry_points
 from typing import Any
 
-from sugarcoat.core.action import FACTORY_ATTR, Action
+from sugarcoat.core.action import FACTORY_ATTR, Action, register_spec_builder
 from sugarcoat.errors import ActionError
 from sugarcoat.protocol.component_types import ACTION_GROUP
 
@@ -135,3 +135,6 @@ def build_action(name: str, params: Mapping[str, Any] | None = None,
         action.topic_aliases.update(topic_aliases)
     action.spec = spec
     return action
+
+
+register_spec_builder(build_action)  # the core's data forms build system actions through it

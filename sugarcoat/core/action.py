@@ -42,6 +42,8 @@ __all__ = [
     "LiveValue",
     "find_live_fields",
     "is_system_action",
+    "build_from_spec",
+    "register_spec_builder",
     "system_action",
 ]
 
@@ -61,6 +63,35 @@ def system_action(name: str) -> Callable[[Callable[..., Any]], Callable[..., Any
         return fn
 
     return mark
+
+
+SpecBuilder = Callable[[str, Mapping[str, Any]], "Action"]
+"""``builder(name, params) -> Action``: a system action from its data form."""
+
+_spec_builder: list[SpecBuilder] = []
+
+
+def register_spec_builder(builder: SpecBuilder) -> None:
+    """Install what turns an action spec into an Action.
+
+    The system actions live a layer above the core (:mod:`sugarcoat.actions`), which
+    registers its ``build_action`` here when imported; the core's data forms (a fallback's
+    ``{"action": "log", ...}``) build through it without importing that layer.
+    """
+    _spec_builder[:] = [builder]
+
+
+def build_from_spec(name: str, params: Mapping[str, Any] | None = None) -> Action:
+    """The Action of system action ``name`` with ``params`` (through the registered builder).
+
+    Raises:
+        ActionError: no builder registered (``sugarcoat.actions`` not imported), or the
+            builder's own errors (unknown action, bad parameters).
+    """
+    if not _spec_builder:
+        raise ActionError(f"system action {name!r} needs sugarcoat.actions", path=name,
+                          hint="import sugarcoat.actions (its actions register themselves)")
+    return _spec_builder[0](name, dict(params or {}))
 
 
 def is_system_action(fn: Any) -> bool:

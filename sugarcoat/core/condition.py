@@ -49,6 +49,7 @@ from sugarcoat.core.condition_checks import (
 )
 from sugarcoat.core.msg_field import MsgField
 from sugarcoat.errors import ConditionError
+from sugarcoat.io.topic import Topic, register_condition_builders
 
 __all__ = [
     "Condition",
@@ -264,8 +265,6 @@ def _topic_from(spec: Any, topics: Mapping[str, Any] | None) -> Any:
         name = spec.get("name")
         if topics is not None and name in topics:
             return topics[name]
-        from sugarcoat.io.topic import Topic
-
         return Topic.from_dict(dict(spec))
     raise ConditionError("a condition needs a topic", got=spec)
 
@@ -419,3 +418,7 @@ class LogicCondition(Condition):
 def _paren(c: Condition) -> str:
     return f"({c})" if isinstance(c, LogicCondition) and c.logic_op is not ConditionLogicOp.NOT \
         else str(c)
+
+
+# ``topic.msg.data < 20`` and ``topic | cond`` (io.Topic's operator sugar) build these
+register_condition_builders(msg_root=lambda topic: MsgField(topic, ()), leaf=Condition.topic)

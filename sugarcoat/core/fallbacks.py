@@ -71,7 +71,8 @@ class MethodRef:
 
 class SpecRef:
     """A system action written as a spec (``{"action": "log", "msg": "..."}``), built with
-    :func:`sugarcoat.actions.build_action` and bound to the component's node by ``bind``."""
+    :func:`sugarcoat.core.action.build_from_spec` (:func:`sugarcoat.actions.build_action`,
+    registered by that layer) and bound to the component's node by ``bind``."""
 
     def __init__(self, spec: dict[str, Any]) -> None:
         if not isinstance(spec.get("action"), str):
@@ -80,10 +81,10 @@ class SpecRef:
         self._action: Any = None
 
     def bind(self, component: Any) -> None:
-        from sugarcoat.actions import build_action
+        from .action import build_from_spec
 
         params = {k: v for k, v in self.spec.items() if k != "action"}
-        self._action = build_action(self.spec["action"], params)
+        self._action = build_from_spec(self.spec["action"], params)
         _bind_system_action(self._action, component)
 
     def __call__(self) -> Any:

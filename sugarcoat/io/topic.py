@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import attrs
@@ -13,7 +13,34 @@ from sugarcoat.errors import TopicError, TypeRegistryError
 from sugarcoat.io.qos import QoSConfig
 from sugarcoat.io.supported_types import SupportedType, get_type
 
-__all__ = ["Topic", "validate_topic_name"]
+__all__ = ["Topic", "register_condition_builders", "validate_topic_name"]
+
+_condition_builders: dict[str, Callable[[Any], Any]] = {}
+
+
+def register_condition_builders(msg_root: Callable[[Any], Any],
+                                leaf: Callable[[Any], Any]) -> None:
+    """Install the condition algebra behind ``topic.msg.data < 20`` and ``topic | cond``.
+
+    Conditions belong to the core, a layer above (:mod:`sugarcoat.core.condition`), which
+    registers its builders when it is imported; a Topic offers the operator sugar without
+    importing them.
+
+    Args:
+        msg_root: ``msg_root(topic)``: the root field of ``topic.msg``.
+        leaf: ``leaf(topic)``: the condition "a fresh message arrived on topic".
+    """
+    _condition_builders["msg"] = msg_root
+    _condition_builders["leaf"] = leaf
+
+
+def _condition_builder(kind: str) -> Callable[[Any], Any]:
+    try:
+        return _condition_builders[kind]
+    except KeyError:
+        raise TopicError("conditions on topics need sugarcoat.core.condition",
+                         hint="import sugarcoat.core (Event, Condition) before building "
+                              "conditions") from None
 
 _SUB = r"\{(?:node|ns|namespace)\}"  # the substitutions rcl knows
 _TOKEN = rf"(?:[A-Za-z_]|{_SUB})(?:[A-Za-z0-9_]|{_SUB})*"
@@ -113,16 +140,12 @@ class Topic:
     @property
     def msg(self) -> Any:
         """The root of condition field paths: ``topic.msg.data < 20``."""
-        from sugarcoat.core.condition import MsgField
-
-        return MsgField(self, ())
+        return _condition_builder("msg")(self)
 
     # A Topic is a leaf of condition logic: ``topic | (other.msg.x > 1)``, ``~topic``
-    # ("a fresh message arrived"); the condition module is imported lazily.
+    # ("a fresh message arrived"); the condition module registers the builders.
     def _as_condition(self) -> Any:
-        from sugarcoat.core.condition import Condition
-
-        return Condition.topic(self)
+        return _condition_builder("leaf")(self)
 
     def __and__(self, other: Any) -> Any:
         return self._as_condition() & other

@@ -174,6 +174,8 @@ class ComponentSpec:
             if self.config_file:
                 kwargs["config_file"] = self.config_file
             if self.fallbacks:
+                import sugarcoat.actions  # noqa: F401 - registers the system-action builder
+
                 kwargs["fallbacks"] = dict(self.fallbacks)  # ComponentFallbacks.from_dict
         else:
             for key in ("inputs", "outputs", "config"):

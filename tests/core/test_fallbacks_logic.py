@@ -161,6 +161,7 @@ def test_bad_fallbacks() -> None:
 
 # --- data form (processes mode, system files) ---------------------------------------------
 def test_from_dict_to_dict_roundtrip_and_binding(ros_context) -> None:
+    import sugarcoat.actions  # noqa: F401 - registers the system-action builder
     from sugarcoat.core.fallbacks import MethodRef, SpecRef
     from sugarcoat.demo.flaky import FlakyComponent
 

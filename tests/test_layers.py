@@ -1,0 +1,179 @@
+"""The layer order of docs/internals.md, checked on every import of the package.
+
+Every ``import`` / ``from ... import`` is read with :mod:`ast` — module-level, inside
+functions, under ``if TYPE_CHECKING:``, relative ones resolved — and mapped to its unit
+(a subpackage or top-level module of ``sugarcoat``; ``cli`` is one too). An import of a
+unit of a higher layer is a back edge; the units must also form no cycle. No exemptions.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = {"sugarcoat": ROOT / "sugarcoat", "sugarcoat.cli": ROOT / "cli"}
+
+#: bottom first; a unit imports only units of its own layer or of the layers below
+LAYERS: list[tuple[str, ...]] = [
+    ("errors",),
+    ("protocol", "limits", "logs", "_lazy", "testing", "__init__"),
+    ("config",),
+    ("io",),
+    ("core",),
+    ("actions", "utils"),
+    ("control",),
+    ("launch",),
+    ("system",),
+    ("scenario", "ui"),
+    ("cli",),
+    ("demo",),  # nothing imports it: entry points, examples and tests do
+]
+RANK = {unit: rank for rank, units in enumerate(LAYERS) for unit in units}
+
+
+def _module_name(path: Path) -> tuple[str, bool]:
+    for base, directory in PACKAGES.items():
+        if directory in path.parents:
+            parts = list(path.relative_to(directory).with_suffix("").parts)
+            is_pkg = parts[-1] == "__init__"
+            if is_pkg:
+                parts = parts[:-1]
+            return ".".join([base, *parts]), is_pkg
+    raise ValueError(path)
+
+
+def _unit(module: str) -> str | None:
+    parts = module.split(".")
+    if parts[0] != "sugarcoat":
+        return None
+    return parts[1] if len(parts) > 1 else "__init__"
+
+
+def _imported(node: ast.AST, module: str, is_pkg: bool) -> Iterator[str]:
+    if isinstance(node, ast.Import):
+        yield from (alias.name for alias in node.names)
+    elif isinstance(node, ast.ImportFrom):
+        if node.level:
+            base = module.split(".") if is_pkg else module.split(".")[:-1]
+            base = base[: len(base) - (node.level - 1)]
+            full = ".".join([*base, *([node.module] if node.module else [])])
+        else:
+            full = node.module or ""
+        yield full
+        if full == "sugarcoat":  # ``from sugarcoat import actions``
+            yield from (f"sugarcoat.{alias.name}" for alias in node.names)
+
+
+def edges() -> dict[tuple[str, str], list[str]]:
+    """``{(importer unit, imported unit): ["file:line", ...]}`` of the whole package."""
+    found: dict[tuple[str, str], list[str]] = {}
+    for directory in PACKAGES.values():
+        for path in sorted(directory.rglob("*.py")):
+            module, is_pkg = _module_name(path)
+            src = _unit(module)
+            tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+            for node in ast.walk(tree):
+                for target in _imported(node, module, is_pkg):
+                    dst = _unit(target)
+                    if dst is None or dst == src or (src == "__init__" and target == module):
+                        continue
+                    where = f"{path.relative_to(ROOT)}:{node.lineno}"
+                    found.setdefault((src, dst), []).append(where)  # type: ignore[arg-type]
+    return found
+
+
+def test_every_unit_has_a_layer() -> None:
+    units = {u for edge in edges() for u in edge}
+    units |= {p.stem for p in (ROOT / "sugarcoat").iterdir()
+              if p.suffix == ".py" or (p / "__init__.py").exists()}
+    units.discard("__pycache__")
+    assert sorted(units - set(RANK)) == [], "place every unit in LAYERS (and docs/internals.md)"
+
+
+def test_no_back_edge() -> None:
+    back = [f"{a} -> {b}: {', '.join(where)}" for (a, b), where in sorted(edges().items())
+            if a in RANK and b in RANK and RANK[b] > RANK[a]]
+    assert back == [], "imports against the layer order:\n" + "\n".join(back)
+
+
+def test_no_cycle_between_units() -> None:
+    graph: dict[str, set[str]] = {}
+    for a, b in edges():
+        graph.setdefault(a, set()).add(b)
+    cycles: list[list[str]] = []
+    state: dict[str, int] = {}
+
+    def visit(node: str, trail: list[str]) -> None:
+        state[node] = 1
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 1:
+                cycles.append([*trail[trail.index(nxt):], nxt])
+            elif nxt not in state:
+                visit(nxt, [*trail, nxt])
+        state[node] = 2
+
+    for start in sorted(graph):
+        if start not in state:
+            visit(start, [start])
+    assert cycles == [], "import cycles: " + "; ".join(" -> ".join(c) for c in cycles)
+
+
+@pytest.mark.parametrize(
+    ("source", "expected"),
+    [
+        ("from sugarcoat.core import x", {"sugarcoat.core"}),
+        ("def f():\n    from ..launch import y", {"sugarcoat.launch"}),
+        ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import sugarcoat.io.topic",
+         {"typing", "sugarcoat.io.topic"}),
+        ("from sugarcoat import actions", {"sugarcoat", "sugarcoat.actions"}),
+        ("from . import sibling", {"sugarcoat.core"}),
+    ],
+)
+def test_the_reader_sees_every_kind_of_import(source: str, expected: set[str]) -> None:
+    """Function-level, TYPE_CHECKING and relative imports are all read (as if in core/x.py)."""
+    seen = {t for node in ast.walk(ast.parse(source))
+            for t in _imported(node, "sugarcoat.core.x", False)}
+    assert seen == expected
+
+
+def _fresh(code: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60, cwd=ROOT)
+
+
+def test_lower_layers_reach_higher_ones_only_through_registration() -> None:
+    """io's condition sugar and core's action specs work once the layer above is imported,
+    and say what to import before (no hidden import of a higher layer)."""
+    proc = _fresh(
+        "from sugarcoat.errors import SugarcoatError\n"
+        "from sugarcoat.io.topic import Topic\n"
+        "t = Topic(name='/b', msg_type='Float32')\n"
+        "for f in (lambda: t.msg, lambda: t | t):\n"
+        "    try:\n"
+        "        f()\n"
+        "    except SugarcoatError as e:\n"
+        "        print('refused:', e.hint)\n"
+        "import sugarcoat.core.condition\n"
+        "print(type(t.msg.data < 20).__name__, type(t | (t.msg.data > 1)).__name__)\n")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines() == [
+        "refused: import sugarcoat.core (Event, Condition) before building conditions"] * 2 + [
+        "FieldCondition LogicCondition"]
+    proc = _fresh(
+        "from sugarcoat.errors import SugarcoatError\n"
+        "from sugarcoat.core.action import build_from_spec\n"
+        "try:\n"
+        "    build_from_spec('log', {'msg': 'x'})\n"
+        "except SugarcoatError as e:\n"
+        "    print('refused:', e.hint)\n"
+        "import sugarcoat.actions\n"
+        "print(build_from_spec('log', {'msg': 'x'}).name)\n")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines() == [
+        "refused: import sugarcoat.actions (its actions register themselves)", "log"]
