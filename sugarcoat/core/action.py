@@ -4,7 +4,7 @@ An :class:`Action` wraps a callable — a bound ``@component_action`` method, an
 function, or a *system action* from :mod:`sugarcoat.actions` — with its arguments. Calling
 it (``action(msgs)``) resolves *live values* first:
 
-* an argument that is a ``topic.msg.<path>`` (:class:`~sugarcoat.core.condition.MsgField`)
+* an argument that is a ``topic.msg.<path>`` (:class:`~sugarcoat.core.msg_field.MsgField`)
   becomes that field's value in ``msgs[topic.name]``, with its type;
 * a string that is exactly ``"${topic.field.path}"`` likewise; ``topic`` is a topic
   name (``/battery``), the name without its leading slash, its last segment, or a key of
@@ -30,9 +30,11 @@ from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from sugarcoat.core.action_context import CURRENT_EVENT, ActionContext, import_interface
-from sugarcoat.core.condition import MsgField, get_path_value, parse_path
+from sugarcoat.core.condition import get_path_value
 from sugarcoat.core.formatting import FORMAT_SPEC, format_value, split_format_spec
-from sugarcoat.errors import ActionError
+from sugarcoat.core.msg_field import MsgField
+from sugarcoat.errors import ActionError, ConditionError
+from sugarcoat.protocol.field_path import split_ref
 
 __all__ = [
     "CURRENT_EVENT",
@@ -106,11 +108,9 @@ class LiveValue:
 
     def __init__(self, ref: str) -> None:
         self.ref = ref
-        key, sep, rest = _split_ref(ref)
-        self.topic_key = key
         try:
-            self.path = parse_path(rest) if sep else ()
-        except Exception as err:
+            self.topic_key, self.path = split_ref(ref)
+        except ConditionError as err:
             raise ActionError(f"malformed live value '${{{ref}}}'", got=ref) from err
 
     def resolve(self, msgs: Mapping[str, Any] | None, aliases: Mapping[str, str]) -> Any:
@@ -124,17 +124,6 @@ class LiveValue:
 
     def __repr__(self) -> str:
         return f"LiveValue('${{{self.ref}}}')"
-
-
-def _split_ref(ref: str) -> tuple[str, str, str]:
-    """``"/robot/odom.pose.x"`` -> ``("/robot/odom", ".", "pose.x")``."""
-    m = re.match(r"^([^.\[]+)([.\[])?(.*)$", ref.strip())
-    if m is None:
-        raise ActionError(f"malformed live value '${{{ref}}}'", got=ref)
-    key, sep, rest = m.group(1), m.group(2) or "", m.group(3)
-    if sep == "[":
-        rest = "[" + rest
-    return key, sep, rest
 
 
 def _find_msg(key: str, msgs: Mapping[str, Any], aliases: Mapping[str, str]) -> Any:

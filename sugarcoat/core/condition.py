@@ -50,6 +50,7 @@ from sugarcoat.core.condition_checks import (
 from sugarcoat.core.msg_field import MsgField
 from sugarcoat.errors import ConditionError
 from sugarcoat.io.topic import Topic, register_condition_builders
+from sugarcoat.protocol.field_path import join_ref
 
 __all__ = [
     "Condition",
@@ -289,7 +290,7 @@ class FieldCondition(Condition):
         name = getattr(topic, "name", None)
         if not isinstance(name, str):
             raise ConditionError("a field condition needs a Topic", got=topic)
-        self.where = f"{name}.{format_path(self.path)}" if self.path else name
+        self.where = join_ref(name, self.path)
         if not self.path:
             raise ConditionError("a field condition needs a field path", path=self.where,
                                  hint="write topic.msg.<field>")
@@ -422,3 +423,5 @@ def _paren(c: Condition) -> str:
 
 # ``topic.msg.data < 20`` and ``topic | cond`` (io.Topic's operator sugar) build these
 register_condition_builders(msg_root=lambda topic: MsgField(topic, ()), leaf=Condition.topic)
+# and a MsgField's operators build these (msg_field does not import this module)
+MsgField.use_conditions(FieldCondition, Condition.coerce)

@@ -17,11 +17,12 @@ from __future__ import annotations
 
 import enum
 import operator
-import re
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from sugarcoat.errors import ConditionError
+from sugarcoat.protocol.field_path import PathT, format_path
+from sugarcoat.protocol.field_path import parse_path as _parse_path
 
 __all__ = [
     "UNARY_OPS",
@@ -40,8 +41,6 @@ __all__ = [
     "value_to_json",
 ]
 
-PathT = tuple[str | int, ...]
-"""A field path: names and integer indices (``("pose", "position", "x")``)."""
 
 
 class Operator(enum.Enum):
@@ -108,14 +107,12 @@ UNARY_OPS = frozenset({Operator.IS_TRUE, Operator.IS_FALSE})
 
 # ---------------------------------------------------------------------------------- paths
 
-_PATH_TOKEN = re.compile(r"\s*(?:\.?([A-Za-z_][A-Za-z0-9_]*)|\[\s*(-?\d+)\s*\])")
-
-
 def parse_path(path: str | Sequence[str | int]) -> PathT:
-    """Turn ``"pose.pose.position.x"`` / ``"data[0]"`` (or a sequence) into a path tuple.
+    """Turn ``"pose.pose.position.x"`` / ``"data[0]"`` (or a sequence) into a path tuple
+    (the grammar of :mod:`sugarcoat.protocol.field_path`; a condition's path is not empty).
 
     Raises:
-        ConditionError: the text is not a field path.
+        ConditionError: the text is not a field path, or it is empty.
     """
     if isinstance(path, tuple | list):
         out: list[str | int] = []
@@ -124,27 +121,10 @@ def parse_path(path: str | Sequence[str | int]) -> PathT:
                 raise ConditionError("bad field path step", path=str(path), got=step)
             out.append(step)
         return tuple(out)
-    text = str(path).strip()
-    pos, steps = 0, []
-    while pos < len(text):
-        m = _PATH_TOKEN.match(text, pos)
-        if m is None or m.end() == pos:
-            raise ConditionError(
-                "malformed field path", path=text, expected="name(.name|[index])*", got=text
-            )
-        steps.append(m.group(1) if m.group(1) is not None else int(m.group(2)))
-        pos = m.end()
+    steps = _parse_path(str(path))
     if not steps:
-        raise ConditionError("empty field path", path=text)
-    return tuple(steps)
-
-
-def format_path(path: Iterable[str | int]) -> str:
-    """``("data", 0, "x")`` -> ``"data[0].x"``."""
-    out = ""
-    for step in path:
-        out += f"[{step}]" if isinstance(step, int) else (f".{step}" if out else step)
-    return out
+        raise ConditionError("empty field path", path=str(path))
+    return steps
 
 
 def make_getter(path: PathT) -> Callable[[Any], Any]:

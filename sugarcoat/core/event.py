@@ -30,7 +30,8 @@ import json
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from sugarcoat.core.condition import Condition, MsgField, TopicCondition
+from sugarcoat.core.condition import Condition, TopicCondition
+from sugarcoat.core.msg_field import MsgField
 from sugarcoat.errors import ConditionError, EventError
 
 __all__ = ["DEFAULT_CHECK_RATE", "Event", "EventEvaluator", "Firing"]

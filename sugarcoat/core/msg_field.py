@@ -3,20 +3,20 @@
 Pure Python: importing this module never imports rclpy. A MsgField is the left side of a
 field condition (``topic.msg.data < 20.0`` builds a
 :class:`~sugarcoat.core.condition.FieldCondition`) and, as an action argument, a live
-value (:mod:`sugarcoat.core.action`). The condition classes are imported when a condition
-is built, so :mod:`sugarcoat.core.condition` can import this module at its top.
+value (:mod:`sugarcoat.core.action`). :mod:`sugarcoat.core.condition` imports this module
+and gives :class:`MsgField` the condition classes its operators build
+(:meth:`MsgField.use_conditions`, when it is imported): this module never imports it, so
+``condition`` and ``msg_field`` form no cycle.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any, ClassVar
 
-from sugarcoat.core.condition_checks import Operator, PathT, format_path, get_path_value
+from sugarcoat.core.condition_checks import Operator, PathT, get_path_value
 from sugarcoat.errors import ConditionError
-
-if TYPE_CHECKING:
-    from sugarcoat.core.condition import Condition, FieldCondition
+from sugarcoat.protocol.field_path import join_ref
 
 __all__ = ["MsgField"]
 
@@ -31,6 +31,24 @@ class MsgField:
     """
 
     __slots__ = ("_topic", "_path")
+
+    _field_condition: ClassVar[Callable[..., Any] | None] = None
+    _coerce: ClassVar[Callable[[Any], Any] | None] = None
+
+    @classmethod
+    def use_conditions(cls, field_condition: Callable[..., Any],
+                       coerce: Callable[[Any], Any]) -> None:
+        """Install what the operators build: ``FieldCondition(topic, path, op, value)``
+        and ``Condition.coerce(obj)`` (called by :mod:`sugarcoat.core.condition`)."""
+        cls._field_condition = field_condition
+        cls._coerce = coerce
+
+    @classmethod
+    def _conditions(cls) -> tuple[Callable[..., Any], Callable[[Any], Any]]:
+        if cls._field_condition is None or cls._coerce is None:
+            raise ConditionError("conditions on message fields need sugarcoat.core.condition",
+                                 hint="import sugarcoat.core (Event, Condition) first")
+        return cls._field_condition, cls._coerce
 
     def __init__(self, topic: Any, path: Sequence[str | int] = ()) -> None:
         object.__setattr__(self, "_topic", topic)
@@ -72,89 +90,87 @@ class MsgField:
 
     def _where(self) -> str:
         name = getattr(self._topic, "name", "?")
-        return f"{name}.{format_path(self._path)}" if self._path else str(name)
+        return join_ref(str(name), self._path)
 
     def get_value(self, msg: Any, default: Any = None) -> Any:
         """This field's value inside ``msg`` (``default`` where it is missing)."""
         return get_path_value(msg, self._path, default)
 
-    def _cond(self, op: Operator, value: Any = None) -> FieldCondition:
-        from sugarcoat.core.condition import FieldCondition
+    def _cond(self, op: Operator, value: Any = None) -> Any:
+        return self._conditions()[0](self._topic, self._path, op, value)
 
-        return FieldCondition(self._topic, self._path, op, value)
-
-    def __eq__(self, other: Any) -> FieldCondition:  # type: ignore[override]
+    def __eq__(self, other: Any) -> Any:  # type: ignore[override]
         return self._cond(Operator.EQ, other)
 
-    def __ne__(self, other: Any) -> FieldCondition:  # type: ignore[override]
+    def __ne__(self, other: Any) -> Any:  # type: ignore[override]
         return self._cond(Operator.NE, other)
 
-    def __lt__(self, other: Any) -> FieldCondition:
+    def __lt__(self, other: Any) -> Any:
         return self._cond(Operator.LT, other)
 
-    def __le__(self, other: Any) -> FieldCondition:
+    def __le__(self, other: Any) -> Any:
         return self._cond(Operator.LE, other)
 
-    def __gt__(self, other: Any) -> FieldCondition:
+    def __gt__(self, other: Any) -> Any:
         return self._cond(Operator.GT, other)
 
-    def __ge__(self, other: Any) -> FieldCondition:
+    def __ge__(self, other: Any) -> Any:
         return self._cond(Operator.GE, other)
 
-    def is_in(self, values: Iterable[Any]) -> FieldCondition:
+    def is_in(self, values: Iterable[Any]) -> Any:
         """True when the field's value is one of ``values``."""
         return self._cond(Operator.IN, _as_list(values))
 
-    def not_in(self, values: Iterable[Any]) -> FieldCondition:
+    def not_in(self, values: Iterable[Any]) -> Any:
         """True when the field's value is none of ``values``."""
         return self._cond(Operator.NOT_IN, _as_list(values))
 
-    def contains(self, value: Any) -> FieldCondition:
+    def contains(self, value: Any) -> Any:
         """True when the (sequence or string) field contains ``value``."""
         return self._cond(Operator.CONTAINS, value)
 
-    def not_contains(self, value: Any) -> FieldCondition:
+    def not_contains(self, value: Any) -> Any:
         """True when the field does not contain ``value``."""
         return self._cond(Operator.NOT_CONTAINS, value)
 
-    def contains_any(self, values: Iterable[Any]) -> FieldCondition:
+    def contains_any(self, values: Iterable[Any]) -> Any:
         """True when the field contains at least one of ``values``."""
         return self._cond(Operator.CONTAINS_ANY, _as_list(values))
 
-    def contains_all(self, values: Iterable[Any]) -> FieldCondition:
+    def contains_all(self, values: Iterable[Any]) -> Any:
         """True when the field contains every one of ``values``."""
         return self._cond(Operator.CONTAINS_ALL, _as_list(values))
 
-    def not_contains_any(self, values: Iterable[Any]) -> FieldCondition:
+    def not_contains_any(self, values: Iterable[Any]) -> Any:
         """True when the field contains none of ``values``."""
         return self._cond(Operator.NOT_CONTAINS_ANY, _as_list(values))
 
-    def not_contains_all(self, values: Iterable[Any]) -> FieldCondition:
+    def not_contains_all(self, values: Iterable[Any]) -> Any:
         """True when the field lacks at least one of ``values``."""
         return self._cond(Operator.NOT_CONTAINS_ALL, _as_list(values))
 
-    def is_true(self) -> FieldCondition:
+    def is_true(self) -> Any:
         """True when the boolean field is true."""
         return self._cond(Operator.IS_TRUE)
 
-    def is_false(self) -> FieldCondition:
+    def is_false(self) -> Any:
         """True when the boolean field is false."""
         return self._cond(Operator.IS_FALSE)
 
-    def __invert__(self) -> FieldCondition:
+    def __invert__(self) -> Any:
         return self.is_false()
 
-    def __and__(self, other: Any) -> Condition:
+    def __and__(self, other: Any) -> Any:
         return self.is_true() & other
 
-    def __rand__(self, other: Any) -> Condition:
-        return _coerce(other) & self.is_true()
+    def __rand__(self, other: Any) -> Any:
+        return self._conditions()[1](other) & self.is_true()
 
-    def __or__(self, other: Any) -> Condition:
+    def __or__(self, other: Any) -> Any:
         return self.is_true() | other
 
-    def __ror__(self, other: Any) -> Condition:
-        return _coerce(other) | self.is_true()
+    def __ror__(self, other: Any) -> Any:
+        return self._conditions()[1](other) | self.is_true()
 
     def __bool__(self) -> bool:
         raise ConditionError(
@@ -172,10 +188,3 @@ def _as_list(values: Iterable[Any]) -> list[Any]:
     if isinstance(values, str | bytes):
         raise ConditionError("expected a list of values", expected="list", got=values)
     return list(values)
-
-
-def _coerce(obj: Any) -> Condition:
-    """``Condition.coerce(obj)``, imported late (condition.py imports this module)."""
-    from sugarcoat.core.condition import Condition
-
-    return Condition.coerce(obj)

@@ -19,6 +19,7 @@ import attrs
 from rosidl_parser import definition as rdef
 
 from sugarcoat.errors import ConditionError, TypeRegistryError
+from sugarcoat.protocol.field_path import format_path, parse_path
 
 __all__ = [
     "FieldInfo",
@@ -253,35 +254,6 @@ def _info_for(slot: Any, path: tuple[str | int, ...]) -> FieldInfo:
     if typename == "wchar":
         return FieldInfo("str", str, False, None, ros_type, path=path)
     return FieldInfo("int", int, False, None, ros_type, path=path)
-
-
-_SEGMENT_RE = re.compile(r"\.?([A-Za-z_][A-Za-z0-9_]*)|\[(-?\d+)\]")
-
-
-def parse_path(text: str) -> tuple[str | int, ...]:
-    """Parse ``"pose.pose.position.x"`` or ``"data[0]"`` into a path tuple."""
-    out: list[str | int] = []
-    pos = 0
-    text = text.strip()
-    while pos < len(text):
-        m = _SEGMENT_RE.match(text, pos)
-        if m is None or (pos == 0 and text.startswith(".")):
-            raise ConditionError(
-                f"malformed field path {text!r} at character {pos}",
-                path=text,
-                expected="name(.name|[index])*",
-            )
-        out.append(m[1] if m[1] is not None else int(m[2]))
-        pos = m.end()
-    return tuple(out)
-
-
-def format_path(path: tuple[str | int, ...] | list[str | int]) -> str:
-    """Render a path tuple as ``pose.position.x`` / ``data[0]``."""
-    text = ""
-    for seg in path:
-        text += f"[{seg}]" if isinstance(seg, int) else (f".{seg}" if text else seg)
-    return text
 
 
 def field_type(msg_class: type, path: tuple[str | int, ...] | list[str | int] | str) -> FieldInfo:

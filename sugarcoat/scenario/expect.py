@@ -16,6 +16,8 @@ from typing import Any
 
 import attrs
 
+from sugarcoat.errors import ConditionError
+from sugarcoat.protocol.field_path import join_ref, split_ref
 from sugarcoat.scenario.model import Expectation
 from sugarcoat.scenario.observed import Observed
 from sugarcoat.system.diagnostics import format_path
@@ -78,8 +80,12 @@ def _values_by_name(system: SystemFile, values: Mapping[str, Any]) -> dict[str, 
     """``{"battery.data": v}`` → ``{"/battery_level.data": v}`` (trace keys use names)."""
     out: dict[str, Any] = {}
     for key, v in values.items():
-        ref, dot, path = key.partition(".")
-        out[f"{_topic_name(system, ref)}.{path}" if dot else key] = v
+        try:
+            ref, path = split_ref(key)
+        except ConditionError:
+            out[key] = v
+            continue
+        out[join_ref(_topic_name(system, ref), path) if path else key] = v
     return out
 
 

@@ -19,6 +19,7 @@ from typing import Any, NamedTuple
 import attrs
 
 from sugarcoat.errors import ConditionError
+from sugarcoat.protocol.field_path import join_ref
 
 __all__ = [
     "COMPARE_OPS",
@@ -354,9 +355,6 @@ def parse_condition(text: str) -> ConditionNode:
     return _Parser(text).parse()
 
 
-_FIELD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*|\[\d+\]|\.")
-
-
 def _split_field(text: Any, where: PathT) -> tuple[str, PathT]:
     if not isinstance(text, str):
         raise ConditionSyntaxError("a field is a string like battery.data", where=where)
@@ -461,10 +459,6 @@ def _lit(value: Any) -> str:
     return repr(value)
 
 
-def _field_text(topic: str, path: PathT) -> str:
-    return topic + "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in path)
-
-
 def to_text(node: ConditionNode) -> str:
     """The canonical string form of a condition (parses back to an equal AST)."""
     if isinstance(node, (And, Or)):
@@ -475,9 +469,9 @@ def to_text(node: ConditionNode) -> str:
         inner = to_text(node.item)
         return f"not ({inner})" if isinstance(node.item, (And, Or)) else f"not {inner}"
     if isinstance(node, (Compare, SetTest)):
-        return f"{_field_text(node.topic, node.path)} {node.op} {_lit(node.value)}"
+        return f"{join_ref(node.topic, node.path)} {node.op} {_lit(node.value)}"
     if isinstance(node, FieldTruth):
-        return _field_text(node.topic, node.path)
+        return join_ref(node.topic, node.path)
     return node.topic
 
 

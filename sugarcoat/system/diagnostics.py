@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import difflib
 import json
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from typing import Any
 
 import attrs
+
+from sugarcoat.protocol.field_path import format_path
 
 __all__ = [
     "Diagnostic",
@@ -33,24 +35,6 @@ ERROR = "error"
 WARNING = "warning"
 
 PathT = tuple[str | int, ...]
-
-
-def format_path(path: Sequence[str | int]) -> str:
-    """Render a key path as ``events.replan.do[0]``.
-
-    Args:
-        path: the keys (strings) and list indices (ints) from the document root.
-
-    Returns:
-        The dotted path; ``""`` for the root.
-    """
-    out = ""
-    for part in path:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            out += f".{part}" if out else str(part)
-    return out
 
 
 def did_you_mean(word: str, candidates: Iterable[str]) -> str | None:

@@ -16,11 +16,12 @@ from sugarcoat.core.blackboard import EventBlackboardEntry
 from sugarcoat.core.condition import (
     Condition,
     ConditionLogicOp,
+    FieldCondition,
     LogicCondition,
-    MsgField,
     Operator,
     parse_path,
 )
+from sugarcoat.core.msg_field import MsgField
 from sugarcoat.errors import ConditionError
 from sugarcoat.io.topic import Topic
 
@@ -263,3 +264,19 @@ def test_twist_nested_int_literal():
     t = Twist()
     t.linear.x = 0.0
     assert c.evaluate({"/cmd": EventBlackboardEntry(t)})
+
+
+def test_msg_field_does_not_import_condition() -> None:
+    """The condition <-> msg_field cycle is gone: condition imports msg_field and gives
+    MsgField the classes its operators build (every import counted, lazy and
+    TYPE_CHECKING ones too)."""
+    import ast
+    from pathlib import Path
+
+    import sugarcoat.core.msg_field as mf
+
+    tree = ast.parse(Path(mf.__file__).read_text())
+    imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    imported |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    assert not any((m or "").endswith("condition") for m in imported), imported
+    assert isinstance(battery.msg.data < 1, FieldCondition)
