@@ -189,6 +189,11 @@ class DeferredNode:
         )
 
     # --- answered before the node exists -------------------------------------------------
+    @property
+    def node_name(self) -> str:
+        """The node's name (upstream's ``component.node_name``), before the node exists too."""
+        return self.get_name()
+
     def get_name(self) -> str:
         if self.has_ros_node:
             return super().get_name()  # type: ignore[misc]

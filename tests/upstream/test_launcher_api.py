@@ -73,3 +73,11 @@ def test_run_type_reads_upstream_names() -> None:
     assert comp.run_type is ComponentRunType.ACTION_SERVER
     with pytest.raises(Exception, match="unknown run type"):
         comp.run_type = "Sometimes"
+
+
+def test_node_name_and_top_level_launcher() -> None:
+    import sugarcoat
+
+    comp = BaseComponent("api_node_name")
+    assert comp.node_name == "api_node_name" and not comp.has_ros_node
+    assert sugarcoat.Launcher is Launcher  # upstream: from ros_sugar import Launcher
