@@ -17,6 +17,7 @@ from typing import Any
 
 import jsonschema
 
+from sugarcoat.protocol.actions import TARGETED_ACTIONS, parse_action
 from sugarcoat.scenario.model import (
     EXPECT_KINDS,
     Expectation,
@@ -36,7 +37,7 @@ __all__ = ["LIFECYCLE_ACTIONS", "MAX_MESSAGES", "LoadedScenario", "load_scenario
 MAX_MESSAGES = 1_000_000
 """Messages the steps of one scenario may publish in all (``every`` repeats)."""
 
-LIFECYCLE_ACTIONS = ("start", "stop", "restart", "reconfigure", "set_param", "set_params")
+LIFECYCLE_ACTIONS = TARGETED_ACTIONS
 """Actions an expectation may name on any component (``driver.restart``)."""
 
 
@@ -246,11 +247,12 @@ class _Checker:
                    registry: Any) -> None:
         if name.startswith("/"):
             return  # a service or action server name
-        comp, dot, method = name.partition(".")
-        if not dot:
+        ref = parse_action(name, None)
+        if ref is None or not ref.qualified:
             self.error(path, f"{name!r} is not component.method or a /service name",
                        "e.g. driver.halt")
             return
+        comp, method = str(ref.component), str(ref.method)
         if comp not in system.components:
             self.error(path, f"unknown component {comp!r}",
                        did_you_mean(comp, system.components))

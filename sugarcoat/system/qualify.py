@@ -19,6 +19,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from sugarcoat.protocol.actions import parse_action
 from sugarcoat.system.conditions import ConditionSyntaxError, leaves, parse_condition
 from sugarcoat.system.diagnostics import PathT
 from sugarcoat.system.substitute import Segment
@@ -81,8 +82,8 @@ class _Q:
 
     def action(self, act: Any) -> Any:
         if isinstance(act, str):
-            comp, dot, method = act.partition(".")
-            return f"{self.q(comp)}.{method}" if dot else act
+            ref = parse_action(act, None)
+            return f"{self.q(str(ref.component))}.{ref.method}" if ref and ref.qualified else act
         if not isinstance(act, dict):
             return act
         out = self.live(act)
