@@ -38,6 +38,9 @@ DYNAMIC_IMPORT_ALLOWED = {
     "sugarcoat/launch/__init__.py", "sugarcoat/io/supported_types.py", "cli/app.py",
     # the launcher's own recipe script / sys.path for a component process (SECURITY.md)
     "sugarcoat/launch/class_import.py",
+    # component types by import path (moved from launch/description.py's resolve_class:
+    # the same import of a module named by the system file or entry point, never eval)
+    "sugarcoat/protocol/component_types.py",
 }
 
 _OS_EXEC = {"system", "popen", "execl", "execle", "execlp", "execlpe", "execv", "execve",
