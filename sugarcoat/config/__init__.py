@@ -7,7 +7,7 @@ No rclpy at import. See :mod:`sugarcoat.config.base` for the classes,
 
 from __future__ import annotations
 
-from . import validators
+from . import base_validators, validators
 from .base import BaseAttrs, BaseComponentConfig, FieldInfo, deep_merge
 from .converter import converter, structure, type_repr, unstructure
 from .loader import load_config_file, read_data_file
@@ -16,6 +16,7 @@ __all__ = [
     "BaseAttrs",
     "BaseComponentConfig",
     "FieldInfo",
+    "base_validators",
     "converter",
     "deep_merge",
     "fields_info",

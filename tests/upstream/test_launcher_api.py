@@ -81,3 +81,19 @@ def test_node_name_and_top_level_launcher() -> None:
     comp = BaseComponent("api_node_name")
     assert comp.node_name == "api_node_name" and not comp.has_ros_node
     assert sugarcoat.Launcher is Launcher  # upstream: from ros_sugar import Launcher
+
+
+def test_upstream_config_recipe_imports() -> None:
+    from attrs import define, field
+
+    from sugarcoat.config import BaseComponentConfig, base_validators
+
+    @define(kw_only=True)
+    class AwesomeConfig(BaseComponentConfig):  # upstream's "create your package" example
+        extra_float: float = field(
+            default=10.0, validator=base_validators.in_range(min_value=1e-9, max_value=1e9))
+        extra_flag: bool = field(default=True)
+
+    assert AwesomeConfig().extra_float == 10.0
+    with pytest.raises(Exception, match="extra_float"):
+        AwesomeConfig(extra_float=0.0)
