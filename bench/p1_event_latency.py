@@ -28,6 +28,10 @@ from bench.common import BenchResult, as_dict, emit, isolate_ros, parse_args, st
 __all__ = ["main"]
 
 RATE = 100.0  # Hz: well under the ~200 Hz a single subscription takes safely here
+#: history depth of every path, baseline and ours alike: deeper than a round, so a stall of
+#: the loaded machine delays messages (seen in p99) instead of dropping them (KEEP_LAST 10
+#: lost 5 of 150 on the raw single-threaded path once, and the run said WRONG RESULTS)
+DEPTH = 1000
 
 
 class _Collector:
@@ -122,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
             col = _Collector()
             node = Node(f"p1_raw_{kind}", context=ctx)
             node.create_subscription(Float64, f"/p1/raw_{kind}",
-                                     lambda m, c=col: c.add(m.data), 10)
+                                     lambda m, c=col: c.add(m.data), DEPTH)
             ex = cls(context=ctx)
             ex.add_node(node)
             # spin_once loop, as ExecutorPool does: EventsExecutor.spin() (rclpy 7.1.6)
@@ -133,11 +137,11 @@ def main(argv: list[str] | None = None) -> int:
             spinners.append((ex, th))
             nodes.append(node)
             base[kind] = col
-            base_pubs[kind] = pub_node.create_publisher(Float64, f"/p1/raw_{kind}", 10)
+            base_pubs[kind] = pub_node.create_publisher(Float64, f"/p1/raw_{kind}", DEPTH)
 
         # --- sugarcoat: hosted component action, and a Monitor inline action ---------
-        t_comp = Topic("/p1/component", "Float64")
-        t_mon = Topic("/p1/monitor", "Float64")
+        t_comp = Topic("/p1/component", "Float64", qos_profile={"depth": DEPTH})
+        t_mon = Topic("/p1/monitor", "Float64", qos_profile={"depth": DEPTH})
         sink = LatencySink("p1_sink", context=ctx)
         sink.add_event_actions(Event(t_comp, name="p1_component"),
                                [Action(sink.on_sample, kwargs={"sent": t_comp.msg.data})])
@@ -151,8 +155,8 @@ def main(argv: list[str] | None = None) -> int:
         if set(states.values()) != {"active"}:
             ok = False
             notes.append(f"components not ACTIVE: {states}")
-        ours_pubs = {"component": pub_node.create_publisher(Float64, "/p1/component", 10),
-                     "monitor": pub_node.create_publisher(Float64, "/p1/monitor", 10)}
+        ours_pubs = {"component": pub_node.create_publisher(Float64, "/p1/component", DEPTH),
+                     "monitor": pub_node.create_publisher(Float64, "/p1/monitor", DEPTH)}
         ours_samples = {"component": sink.samples, "monitor": mon.samples}
         for pub in list(base_pubs.values()) + list(ours_pubs.values()):
             if not _wait_matched(pub):
