@@ -13,7 +13,7 @@ from sugarcoat.config import BaseComponentConfig, validators
 from sugarcoat.core.component import BaseComponent
 from sugarcoat.utils import component_action
 
-__all__ = ["IdleConfig", "IdleComponent", "LatencySink"]
+__all__ = ["IdleConfig", "IdleComponent", "LatencySink", "ImageConfig", "ImageSource", "ImageSink"]
 
 
 @define(kw_only=True)
@@ -51,3 +51,54 @@ class LatencySink(IdleComponent):
             self.samples.append(dt)
             self.cond.notify_all()
         return True
+
+
+@define(kw_only=True)
+class ImageConfig(BaseComponentConfig):
+    """P7: the image source's rate and the sink's result file."""
+
+    loop_rate: float = field(default=30.0, validator=validators.gt(0.0))
+    out_file: str = field(default="")
+
+
+class ImageSource(BaseComponent):
+    """P7: publishes a 640×480 RGB ``sensor_msgs/Image`` on ``outputs[0]`` at ``loop_rate``,
+    its header stamp the wall clock at publish."""
+
+    def __init__(self, component_name: str, inputs: Sequence[Any] | None = None,
+                 outputs: Sequence[Any] | None = None, config: ImageConfig | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(component_name, inputs=inputs, outputs=outputs, config=config, **kwargs)
+        from sensor_msgs.msg import Image
+
+        self._img = Image(height=480, width=640, encoding="rgb8", step=640 * 3)
+        self._img.data = bytes(640 * 480 * 3)
+
+    def _execution_step(self) -> None:
+        t = time.time_ns()
+        self._img.header.stamp.sec, self._img.header.stamp.nanosec = divmod(t, 1_000_000_000)
+        self.publishers_dict[self.outputs[0].name].publish(self._img)
+
+
+class ImageSink(IdleComponent):
+    """P7: records publish → callback latency (ms, from the header stamp) of ``inputs[0]``
+    and writes them as JSON to ``config.out_file`` on deactivate."""
+
+    def __init__(self, component_name: str, config: ImageConfig | None = None,
+                 **kwargs: Any) -> None:
+        super().__init__(component_name, config=config, **kwargs)
+        self.latencies: list[float] = []
+
+    def custom_on_configure(self) -> None:
+        self.callbacks[self.inputs[0].name].on_callback_execute(self._got)
+
+    def _got(self, msg: Any) -> None:
+        sent = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self.latencies.append((time.time_ns() - sent) / 1e6)
+
+    def custom_on_deactivate(self) -> None:
+        if self.config.out_file:
+            import json
+
+            with open(self.config.out_file, "w", encoding="utf-8") as fh:
+                json.dump(self.latencies, fh)

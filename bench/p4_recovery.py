@@ -1,74 +1,235 @@
-"""P4: recovery — ``kill -9`` of a component process → ACTIVE again.
+"""P4: recovery — ``kill -9`` (and a hang) of a component process → ACTIVE and data again.
 
-Processes mode, one ``demo.battery`` component, restart policy ``on-failure`` with no
-backoff. Each round: a fresh Launcher is started (the **cold start**: from before the
-Launcher is made until ``start()`` returns with the component ACTIVE — the baseline), then
-the component's process is SIGKILLed a few times, each time measuring until
-``status()`` reports it ACTIVE again in a new process (ours).
+Processes mode, one ``demo.battery`` component publishing ``p4_battery/level`` at 20 Hz,
+restart policy ``on-failure`` with no backoff, in **both discovery ranges**: the default
+(multicast) and ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``. An *outside subscriber* (its
+own context in this process, created before the Launcher, default transport) watches the
+topic. Each round: a fresh Launcher is started — the **cold start**: from before the
+Launcher is made until ``start()`` returns (ACTIVE) and until the outside subscriber has
+the first message (data) — then the component's process is SIGKILLed a few times, each
+time measuring until ``status()`` reports it ACTIVE in a new process and until the outside
+subscriber has a message again. Last, the process is SIGSTOPped (a hang): measured from
+the supervisor's SIGKILL (the detection itself takes ``hang_timeout``, reported apart).
 
-Goal: recovery ≤ 1.5× the cold start of the same component (medians).
+Goals: each of kill → ACTIVE, kill → data, hang → ACTIVE, hang → data ≤ 1.5× the same
+measure on a cold start (medians), per range; and kill → data ≤ 3× a bare rclpy publisher
+process's spawn → first message at the same subscriber (best of five spawns).
 
-Reference (not the goal): the same kill → respawn with raw rclpy only — a bare process
-serving ``std_srvs/Trigger``, killed with SIGKILL and started again; the time until a client
-in this process gets an answer, first start vs restarts. It shows what Fast DDS itself
-costs to rediscover a replaced participant.
+Top-level ``ratio``: the largest of the ratios against the cold start (goal 1.5); the
+ratios against the bare publisher (goal 3) are in ``extra``, and ``met`` covers both.
+
+Controls (raw rclpy only, same subscriber): the bare publisher killed with SIGKILL and
+spawned again (spawn → first message), and the ``std_srvs/Trigger`` server of
+``shared/notes/p4-recovery.md`` (first start / after SIGKILL → first answer).
 
     python -m bench.p4_recovery [--quick]
 """
 
 from __future__ import annotations
 
+import json
 import os
 import signal
+import subprocess
+import sys
+import threading
 import time
+from pathlib import Path
+from typing import Any
 
-from bench.common import BenchResult, as_dict, emit, isolate_ros, parse_args, stats
+from bench.common import BenchResult, emit, isolate_ros, parse_args, stats
 
 __all__ = ["main"]
 
 NAME = "p4_battery"
+_REPO = Path(__file__).resolve().parents[1]
+RANGES = {"default": "", "LOCALHOST": "LOCALHOST"}
+#: a message arriving this soon after a kill is one in flight from the dead process
+_IN_FLIGHT = 0.1
 
 
-def _round(tag: str, kills: int, notes: list[str]) -> tuple[float, list[float], bool]:
+_OBSERVER = r"""
+import sys, time, rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float32
+rclpy.init()
+node = Node("p4_outside_observer")
+qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+def got(topic):
+    sys.stdout.write(f"{topic} {time.monotonic()}\n"); sys.stdout.flush()
+for topic in sys.argv[1:]:
+    node.create_subscription(Float32, topic, lambda _m, t=topic: got(t), qos)
+print("ready", flush=True)
+try:
+    rclpy.spin(node)
+except BaseException:
+    pass
+"""
+
+
+class Observer:
+    """The outside subscriber: a raw rclpy process with the middleware's defaults (this
+    process's transport profile is not its), reporting arrival times (CLOCK_MONOTONIC is
+    the same in every process) on its stdout."""
+
+    def __init__(self, topics: list[str], env: dict[str, str]) -> None:
+        self.last: dict[str, float] = {}
+        self._cv = threading.Condition()
+        self.proc = subprocess.Popen(  # noqa: S603
+            [sys.executable, "-c", _OBSERVER, *topics], env=env, stdout=subprocess.PIPE,
+            text=True)
+        assert self.proc.stdout is not None
+        if self.proc.stdout.readline().strip() != "ready":
+            raise RuntimeError("the observer did not start")
+        self._th = threading.Thread(target=self._read, daemon=True)
+        self._th.start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            topic, _, t = line.strip().partition(" ")
+            with self._cv:
+                self.last[topic] = float(t)
+                self._cv.notify_all()
+
+    def wait_after(self, topic: str, t: float, timeout: float = 20.0) -> float | None:
+        """Arrival time of the first message on ``topic`` after ``t``, or None."""
+        deadline = time.monotonic() + timeout
+        with self._cv:
+            while self.last.get(topic, -1.0) <= t:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return None
+                self._cv.wait(left)
+            return self.last[topic]
+
+    def close(self) -> None:
+        self.proc.terminate()
+        try:
+            self.proc.wait(timeout=5.0)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+
+
+def _wait_active(la: Any, old: int | None, since: float, limit: float = 30.0) -> float | None:
+    """When the launcher confirmed the new process ACTIVE (its ``get_state`` answer: the
+    component's own heartbeat saying ACTIVE comes earlier and does not count)."""
+    deadline = time.monotonic() + limit
+    while time.monotonic() < deadline:
+        info = la.status()[NAME]
+        back = la.backend.recovered.get(NAME, 0.0)
+        if back > since and info.lifecycle_state == "active" and info.pid not in (None, old):
+            return back
+        time.sleep(0.002)
+    return None
+
+
+def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
+           notes: list[str]) -> bool:
     from sugarcoat.launch import Launcher, RestartPolicy
     from sugarcoat.launch.description import ComponentSpec
 
+    topic = f"/{NAME}/level"
     spec = ComponentSpec(name=NAME, component_type="sugarcoat.demo.battery:BatterySimulator",
                          outputs=[{"name": f"{NAME}/level", "msg_type": "Float32"}],
-                         config={"loop_rate": 1.0})
-    t0 = time.perf_counter()
-    la = Launcher(activation_timeout=60.0, name=f"p4_{tag}",
+                         config={"loop_rate": 20.0})
+    t0 = time.monotonic()
+    la = Launcher(activation_timeout=60.0, name=f"p4_{tag}", hang_timeout=1.0,
+                  transport=os.environ.get("P4_TRANSPORT", "auto"),
                   restart_policy=RestartPolicy("on-failure", max_restarts=100, backoff=0.0))
-    recov: list[float] = []
-    ok = True
     try:
         la.add_pkg([spec], multiprocessing=True)
         la.start()
-        cold = time.perf_counter() - t0
-        for k in range(kills):
+        out["cold_active"].append(time.monotonic() - t0)
+        got = obs.wait_after(topic, t0)
+        if got is None:
+            notes.append(f"round {tag}: no data after the cold start")
+            return False
+        out["cold_data"].append(got - t0)
+        for k in range(kills + 1):
+            hang = k == kills
             info = la.status()[NAME]
             old = info.pid
             if info.lifecycle_state != "active" or not old:
-                ok = False
-                notes.append(f"round {tag}: not ACTIVE before kill {k}: {info}")
-                break
-            t1 = time.perf_counter()
-            os.kill(old, signal.SIGKILL)
-            deadline = time.monotonic() + 30.0
-            while time.monotonic() < deadline:
-                info = la.status()[NAME]
-                if info.lifecycle_state == "active" and info.pid not in (None, old) \
-                        and info.phase == "running":
-                    break
-                time.sleep(0.002)
+                notes.append(f"round {tag}: not ACTIVE before {'hang' if hang else 'kill'}"
+                             f" {k}: {info}")
+                return False
+            if hang:  # hang detection is armed by a heartbeat of this incarnation
+                child = la.backend.supervisor.children[NAME]
+                hb = la.backend.driver.heartbeat
+                limit = time.monotonic() + 20.0
+                while hb(NAME).count <= child.hb_spawn and time.monotonic() < limit:
+                    time.sleep(0.01)
+            t1 = time.monotonic()
+            if hang:
+                os.kill(old, signal.SIGSTOP)
             else:
-                ok = False
-                notes.append(f"round {tag}: not ACTIVE again after kill {k}: {info}")
-                break
-            recov.append(time.perf_counter() - t1)
+                os.kill(old, signal.SIGKILL)
+            active = _wait_active(la, old, t1)
+            if active is None:
+                notes.append(f"round {tag}: not ACTIVE again after {'hang' if hang else 'kill'}")
+                return False
+            if hang:
+                hist = la.backend.supervisor.children[NAME].history
+                ends = [h["t"] for h in hist if h["event"] == "exit" and h["hung"] and h["t"] > t1]
+                if not ends:
+                    notes.append(f"round {tag}: the hang was not detected as one")
+                    return False
+                detected = ends[0]
+                out["hang_detect"].append(detected - t1)
+                t1 = detected
+            data = obs.wait_after(topic, t1 + _IN_FLIGHT)
+            if data is None:
+                notes.append(f"round {tag}: no data again after {'hang' if hang else 'kill'}")
+                return False
+            key = "hang" if hang else "kill"
+            out[f"{key}_active"].append(active - t1)
+            out[f"{key}_data"].append(data - t1)
+            time.sleep(0.2)
     finally:
         la.stop()
-    return cold, recov, ok
+    return True
+
+
+_PUB = r"""
+import ctypes, signal
+ctypes.CDLL("libc.so.6").prctl(1, signal.SIGKILL)
+import rclpy
+from rclpy.node import Node
+from std_msgs.msg import Float32
+rclpy.init()
+node = Node("p4_raw_publisher")
+pub = node.create_publisher(Float32, "p4_raw/level", 10)
+node.create_timer(0.05, lambda: pub.publish(Float32(data=1.0)))
+try:
+    rclpy.spin(node)
+except BaseException:
+    pass
+"""
+
+
+def raw_publisher(obs: Observer, times: int, sig: int, env: dict[str, str]) -> list[float]:
+    """Bare rclpy publisher processes: spawn → first message at ``obs`` (s), each one
+    ended with ``sig`` (SIGINT: a clean end; SIGKILL: the next one replaces a dead peer)."""
+    out: list[float] = []
+    for _ in range(times):
+        t0 = time.monotonic()
+        proc = subprocess.Popen([sys.executable, "-c", _PUB], env=env)  # noqa: S603
+        try:
+            got = obs.wait_after("/p4_raw/level", t0 + (_IN_FLIGHT if out else 0.0))
+            if got is not None:
+                out.append(got - t0)
+        finally:
+            proc.send_signal(sig)
+            try:
+                proc.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        time.sleep(0.3)
+    return out
 
 
 _SERVER = r"""
@@ -87,91 +248,159 @@ rclpy.spin(node)
 """
 
 
-def raw_respawn(times: int) -> list[float]:
-    """Raw rclpy: [first start, restart after SIGKILL, ...] → first service answer (s)."""
-    import subprocess
-    import sys
-    import threading
+_CLIENT = r"""
+import json, subprocess, sys, threading, time, rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+rclpy.init()
+node = Node("p4_raw_client")
+cli = node.create_client(Trigger, "p4_raw/trigger")
+ex = SingleThreadedExecutor(); ex.add_node(node)
+threading.Thread(target=lambda: [ex.spin_once(timeout_sec=0.05) for _ in iter(int, 1)],
+                 daemon=True).start()
+out = []
+for _ in range(int(sys.argv[2])):
+    t0 = time.monotonic()
+    proc = subprocess.Popen([sys.executable, "-c", sys.argv[1]])
+    deadline = t0 + 20.0
+    while time.monotonic() < deadline:
+        if not cli.service_is_ready():
+            time.sleep(0.005)
+            continue
+        done = threading.Event()
+        fut = cli.call_async(Trigger.Request())
+        fut.add_done_callback(lambda _f, d=done: d.set())
+        if done.wait(0.1):
+            out.append(time.monotonic() - t0)
+            break
+        cli.remove_pending_request(fut)
+    proc.kill(); proc.wait()
+print(json.dumps(out), flush=True)
+"""
 
-    import rclpy
-    from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
-    from rclpy.signals import SignalHandlerOptions
-    from std_srvs.srv import Trigger
 
-    ctx = Context()
-    rclpy.init(context=ctx, signal_handler_options=SignalHandlerOptions.NO)
-    node = Node("p4_raw_client", context=ctx)
-    cli = node.create_client(Trigger, "p4_raw/trigger")
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    stop = threading.Event()
-
-    def spin() -> None:
-        while not stop.is_set():
-            ex.spin_once(timeout_sec=0.1)
-
-    th = threading.Thread(target=spin, daemon=True)
-    th.start()
-    out: list[float] = []
-    proc = None
+def raw_respawn(times: int, env: dict[str, str]) -> list[float]:
+    """Raw rclpy (the notes' control): a client process spawns a ``Trigger`` server,
+    [first start, restart after SIGKILL, ...] → first answer (s)."""
+    proc = subprocess.run([sys.executable, "-c", _CLIENT, _SERVER, str(times)],  # noqa: S603
+                          env=env, capture_output=True, text=True, timeout=30 + 25 * times,
+                          check=False)
     try:
-        for _ in range(times):
-            t0 = time.perf_counter()
-            proc = subprocess.Popen([sys.executable, "-c", _SERVER])  # noqa: S603
-            deadline = time.monotonic() + 20.0
-            while time.monotonic() < deadline:
-                if not cli.service_is_ready():
-                    time.sleep(0.005)
-                    continue
-                done = threading.Event()
-                fut = cli.call_async(Trigger.Request())
-                fut.add_done_callback(lambda _f, d=done: d.set())
-                if done.wait(0.1):
-                    out.append(time.perf_counter() - t0)
-                    break
-                cli.remove_pending_request(fut)
-            proc.kill()
-            proc.wait()
+        return [float(x) for x in json.loads(proc.stdout.strip().splitlines()[-1])]
+    except (ValueError, IndexError):
+        return []
+
+
+def _fmt(xs: list[float]) -> str:
+    return ", ".join(f"{x:.2f}" for x in xs)
+
+
+def _med(xs: list[float]) -> float:
+    return stats(xs).median if xs else float("nan")
+
+
+def measure_range(label: str, rounds: int, kills: int, raw_n: int,
+                  notes: list[str]) -> tuple[dict[str, Any], bool]:
+    """All measures in one discovery range, in this process; (figures, correct).
+
+    The observer and the raw controls run in their own processes with the environment
+    as it is (the middleware's defaults), like the launcher's own participant.
+    """
+    if RANGES[label]:
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = RANGES[label]
+    else:
+        os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+    plain = dict(os.environ)
+    obs = Observer([f"/{NAME}/level", "/p4_raw/level"], plain)
+    keys = ("cold_active", "cold_data", "kill_active", "kill_data", "hang_active", "hang_data",
+            "hang_detect")
+    out: dict[str, list[float]] = {k: [] for k in keys}
+    ok = True
+    try:
+        for r in range(rounds):
+            ok = _round(f"{label}_{r}", kills, obs, out, notes) and ok
+        raw_clean = raw_publisher(obs, raw_n, signal.SIGINT, plain)
+        raw_killed = raw_publisher(obs, raw_n, signal.SIGKILL, plain)
+        raw_srv = raw_respawn(raw_n, plain)
     finally:
-        if proc is not None and proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        stop.set()
-        th.join(timeout=2.0)
-        node.destroy_node()
-        ctx.try_shutdown()
-    return out
+        obs.close()
+    best = min(raw_clean) if raw_clean else float("nan")
+    fig: dict[str, Any] = {k: v for k, v in out.items()}
+    fig.update(raw_publisher_spawn=raw_clean, raw_publisher_after_kill=raw_killed[1:],
+               raw_service_first=raw_srv[:1], raw_service_after_kill=raw_srv[1:])
+    ratios = {
+        "kill_active": _med(out["kill_active"]) / _med(out["cold_active"]),
+        "kill_data": _med(out["kill_data"]) / _med(out["cold_data"]),
+        "hang_active": _med(out["hang_active"]) / _med(out["cold_active"]),
+        "hang_data": _med(out["hang_data"]) / _med(out["cold_data"]),
+    }
+    fig["ratios"] = ratios
+    fig["kill_data_vs_raw_publisher"] = _med(out["kill_data"]) / best
+    notes.append(
+        f"[{label}] cold: ACTIVE {_fmt(out['cold_active'])} s, data {_fmt(out['cold_data'])} s;"
+        f" kill → ACTIVE {_fmt(out['kill_active'])} s, → data {_fmt(out['kill_data'])} s;"
+        f" hang (from the supervisor's kill; detected after {_fmt(out['hang_detect'])} s) →"
+        f" ACTIVE {_fmt(out['hang_active'])} s, → data {_fmt(out['hang_data'])} s")
+    notes.append(
+        f"[{label}] raw rclpy: publisher spawn → first message {_fmt(raw_clean)} s (best "
+        f"{best:.2f}); after SIGKILL of the previous {_fmt(raw_killed[1:])} s; Trigger server "
+        f"first answer {_fmt(raw_srv[:1])} s, after SIGKILL {_fmt(raw_srv[1:])} s")
+    notes.append(f"[{label}] ratios vs cold start: " + ", ".join(
+        f"{k} {v:.2f}" for k, v in ratios.items())
+        + f"; kill → data vs the bare publisher's best spawn: "
+          f"{fig['kill_data_vs_raw_publisher']:.2f}")
+    return fig, ok and all(len(out[k]) for k in keys)
+
+
+def _range_in_child(label: str, quick: bool) -> tuple[dict[str, Any], list[str], bool]:
+    """Run :func:`measure_range` in a fresh interpreter (one transport profile each)."""
+    rounds, kills, raw_n = (2, 2, 3) if quick else (5, 3, 5)
+    code = ("import json, sys\nfrom bench.p4_recovery import measure_range\nnotes = []\n"
+            f"fig, ok = measure_range({label!r}, {rounds}, {kills}, {raw_n}, notes)\n"
+            "print('P4JSON ' + json.dumps({'fig': fig, 'notes': notes, 'ok': ok}))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,  # noqa: S603
+                          timeout=900, check=False, cwd=str(_REPO))
+    for line in proc.stdout.splitlines():
+        if line.startswith("P4JSON "):
+            data = json.loads(line[7:])
+            return data["fig"], data["notes"], bool(data["ok"])
+    tail = (proc.stdout[-1500:] + proc.stderr[-1500:]).strip().replace("\n", " | ")
+    return {}, [f"[{label}] the measurement failed (exit {proc.returncode}): {tail}"], False
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(__doc__ or "", argv)
     isolate_ros()
-    rounds, kills = (2, 2) if args.quick else (5, 3)
-    colds, recovs, notes, ok = [], [], [], True
-    for r in range(rounds):
-        cold, rec, good = _round(str(r), kills, notes)
-        colds.append(cold)
-        recovs.extend(rec)
-        ok = ok and good and len(rec) == kills
-    raw = raw_respawn(3 if args.quick else 5)
-    if len(raw) >= 2:
-        notes.append(f"raw rclpy reference: first start → answer {raw[0]:.2f} s; after SIGKILL "
-                     f"→ answer {', '.join(f'{x:.2f}' for x in raw[1:])} s")
-    s_o, s_b = stats(recovs), stats(colds)
-    ratio = s_o.median / s_b.median if recovs else float("nan")
-    notes.append(f"cold starts {', '.join(f'{x:.2f}' for x in colds)} s; "
-                 f"recoveries {', '.join(f'{x:.2f}' for x in recovs)} s")
+    notes: list[str] = []
+    figs: dict[str, Any] = {}
+    ok = True
+    for label in RANGES:
+        fig, more, good = _range_in_child(label, args.quick)
+        notes.extend(more)
+        ok = ok and good and bool(fig)
+        if fig:
+            figs[label] = fig
+    if not figs:
+        print("\n".join(notes))
+        return 1
+    vs_cold = [v for f in figs.values() for v in f["ratios"].values()]
+    vs_raw = [f["kill_data_vs_raw_publisher"] for f in figs.values()]
+    ratio = max(vs_cold)
+    kill_all = [x for f in figs.values() for x in f["kill_active"]]
+    cold_all = [x for f in figs.values() for x in f["cold_active"]]
+    s_o, s_b = stats(kill_all), stats(cold_all)
     res = BenchResult(
-        id="P4", what="recovery: kill -9 of a component process → ACTIVE again",
+        id="P4", what="recovery: kill -9 / hang of a component process → ACTIVE and data again",
         command="python -m bench.p4_recovery" + (" --quick" if args.quick else ""),
-        unit="s", ours=as_dict(s_o), baseline=as_dict(s_b), ratio=ratio,
-        goal="≤ 1.5× the cold start of the same component", met=bool(ratio <= 1.5),
+        unit="s", ours={"median": s_o.median, "p99": s_o.p99, "n": s_o.n},
+        baseline={"median": s_b.median, "p99": s_b.p99, "n": s_b.n}, ratio=ratio,
+        goal="kill/hang → ACTIVE and → data ≤ 1.5× the cold start, both discovery ranges "
+             "(ratio: the largest); kill → data ≤ 3× a bare rclpy publisher's spawn",
+        met=bool(ratio <= 1.5 and max(vs_raw) <= 3.0),
         correct=ok, notes=notes, quick=args.quick,
-        extra={"raw_first_start": raw[0] if raw else None,
-               "raw_restarts": raw[1:],
-               "raw_restart_ratio": (stats(raw[1:]).median / raw[0]) if len(raw) >= 2 else None},
+        extra={"ranges": figs, "ratio_vs_raw_publisher": max(vs_raw),
+               "load": os.getloadavg()},
     )
     return emit(res, save=not args.no_save)
 

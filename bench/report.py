@@ -23,7 +23,7 @@ __all__ = ["load_results", "render_table", "main"]
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "performance.md"
 START, END = "<!-- bench-table:start -->", "<!-- bench-table:end -->"
-ORDER = ["P1", "P2", "P3a", "P3b", "P4", "P5", "P6"]
+ORDER = ["P1", "P2", "P3a", "P3b", "P4", "P5", "P6", "P7"]
 
 
 def load_results(results_dir: Path = RESULTS_DIR, quick_ok: bool = True

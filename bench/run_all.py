@@ -27,6 +27,7 @@ BENCHMARKS = {
     "P4": "bench.p4_recovery",
     "P5": "bench.p5_validate",
     "P6": "bench.p6_idle_cpu",
+    "P7": "bench.p7_large_messages",
 }
 ROOT = Path(__file__).resolve().parents[1]
 

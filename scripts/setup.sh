@@ -36,7 +36,7 @@ fi
 pkg_hash=$(hash_of pyproject.toml)
 if [ "$(cat "$VENV/.stamp-package" 2>/dev/null)" != "$pkg_hash" ]; then
   echo "==> installing sugarcoat (editable) and dev tools"
-  "${PIP[@]}" install --no-build-isolation -e ".[dev]" 2>&1 | quiet
+  "${PIP[@]}" install --no-build-isolation -e ".[dev,bench]" 2>&1 | quiet
   echo "$pkg_hash" > "$VENV/.stamp-package"
 fi
 echo "==> environment ready: $VENV"

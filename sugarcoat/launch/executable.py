@@ -12,7 +12,15 @@ file) and ``--parent-pid PID``. The process:
    are always seen, until a signal, until the node reaches the
    ``finalized`` lifecycle state (the launcher's orderly shutdown), or until the parent dies.
 
-Exit codes: 0 clean end, 2 bad arguments/description, 3 the component could not be built.
+With ``--autostart inactive|active`` (given by the supervisor to a *restarted* process)
+the process configures (and activates) its component itself, in a thread beside the spin
+loop (as threads mode drives transitions), then publishes its status at 20 Hz for
+``ANNOUNCE_S`` so the launcher sees the new state on ``<node>/status`` at once: recovery
+does not wait for the launcher's service calls to reach a participant that replaced a
+SIGKILLed one (docs/performance.md, P4).
+
+Exit codes: 0 clean end, 2 bad arguments/description, 3 the component could not be built,
+4 the ``--autostart`` transitions failed.
 """
 
 from __future__ import annotations
@@ -33,6 +41,9 @@ __all__ = ["main", "set_parent_death_signal", "load_description_text"]
 PR_SET_PDEATHSIG = 1
 EXIT_USAGE = 2
 EXIT_BUILD = 3
+EXIT_AUTOSTART = 4
+#: seconds of fast status publishing after an autostart
+ANNOUNCE_S = 2.0
 #: seconds a finalized component keeps serving, so the reply to `shutdown` is delivered
 FINALIZED_DRAIN_S = 0.3
 
@@ -59,6 +70,8 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     )
     parser.add_argument("--description", required=True, help="JSON, or @FILE with JSON")
     parser.add_argument("--parent-pid", type=int, default=None, help="launcher pid")
+    parser.add_argument("--autostart", choices=("inactive", "active"), default=None,
+                        help="bring the component to this state without the launcher")
     return parser.parse_args(argv)
 
 
@@ -70,6 +83,31 @@ def _lifecycle_label(node: Any) -> str:
         return str(sm.current_state[1])
     except Exception:  # destroyed
         return "finalized"
+
+
+def _autostart(node: Any, target: str, stop: threading.Event) -> bool:
+    """Configure (and activate) ``node`` locally; then announce the state for a while."""
+    if getattr(node, "_state_machine", None) is None:
+        return True  # not a lifecycle node
+    steps = [("configure", "inactive")] + ([("activate", "active")] if target == "active"
+                                           else [])
+    for label, goal in steps:
+        if _lifecycle_label(node) == goal:
+            continue
+        try:
+            getattr(node, f"trigger_{label}")()
+        except Exception as exc:  # noqa: BLE001 - reported, the process exits
+            print(f"sugarcoat-component: autostart {label} raised {exc!r}", file=sys.stderr)
+            return False
+        if _lifecycle_label(node) != goal:
+            print(f"sugarcoat-component: autostart {label} failed "
+                  f"(state {_lifecycle_label(node)})", file=sys.stderr)
+            return False
+    status = getattr(node, "_status_pub", None)
+    end = time.monotonic() + ANNOUNCE_S
+    while status is not None and time.monotonic() < end and not stop.wait(0.05):
+        status.publish()
+    return True
 
 
 def _events_executor() -> Any:
@@ -143,6 +181,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         executor = _events_executor() if events else SingleThreadedExecutor()
         executor.add_node(node)
         logger = node.get_logger()
+        auto: list[bool] = []
+        if args.autostart:
+            threading.Thread(
+                target=lambda: auto.append(_autostart(node, args.autostart, stop)),
+                name="sugar-autostart", daemon=True,
+            ).start()
+        code = 0
         checks = 0
         drain_until: float | None = None
         trimmer = HeapTrimmer()
@@ -162,6 +207,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                     executor.add_node(node)
                     continue
                 logger.error(f"uncaught exception in a callback: {exc!r}")
+            if auto and not auto[0]:
+                code = EXIT_AUTOSTART
+                break
             if _lifecycle_label(node) == "finalized":
                 # the reply to the launcher's `shutdown` request is written but perhaps not
                 # yet delivered (reliable DDS): serve a little longer before the node goes
@@ -187,7 +235,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             pass
     finally:
         rclpy.try_shutdown()
-    return 0
+    return code
 
 
 if __name__ == "__main__":

@@ -66,6 +66,8 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         share: this host's share of a system split over hosts
             (:class:`~sugarcoat.launch.hosts.HostShare`): remote ``depends_on``, lifecycle
             requests to other hosts, host liveness on the main host.
+        transport: processes mode: ``auto`` gives the children the transport profile of
+            :mod:`sugarcoat.launch.transport`; ``default`` leaves the middleware's defaults.
     """
 
     def __init__(
@@ -83,6 +85,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         control: bool = True,
         exclusive: bool = False,
         share: Any = None,
+        transport: str = "auto",
     ) -> None:
         if activation_timeout is None:  # upstream's default: ours
             activation_timeout = 10.0
@@ -106,6 +109,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         self._share = share
         self._control: Any = None
         self._run_lock: Any = None
+        self.transport = transport
         self._suffix = f"{os.getpid()}_{next(_instances)}"
         self._components: list[Any] = []
         self._depends_on: dict[str, list[str]] = {}
@@ -212,6 +216,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
                 hang_timeout=self.hang_timeout,
                 activation_timeout=self.activation_timeout,
                 node_name=f"{self.name}_launcher_{self._suffix}",
+                transport=self.transport,
             )
             backend.giveup_handlers.append(self._run_giveup)
             return backend

@@ -225,6 +225,10 @@ class RemoteDriver(LifecycleDriver):
             label = STATE_LABELS.get(int(getattr(msg, "lifecycle_state", 0)), None)
             hb.lifecycle_state = label
 
+    def set_known_state(self, name: str, label: str) -> None:
+        """Record ``label`` as ``name``'s state (learnt elsewhere, e.g. its heartbeat)."""
+        self._set_state(name, label)
+
     def heartbeat(self, name: str) -> Heartbeat:
         """A copy of the last heartbeat data of ``name``."""
         with self._lock:

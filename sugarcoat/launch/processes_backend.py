@@ -5,11 +5,14 @@ background; a :class:`RemoteDriver` drives each child through its lifecycle serv
 a :class:`Supervisor` spawns, watches and restarts the children. All children are spawned
 at once; their bring-up then follows the dependency graph.
 
-After a crash or a hang the supervisor respawns the process under the restart policy and
-this backend brings it back to the state it had (INACTIVE or ACTIVE); the component
-re-arms its events on activate. A process that does not come back within the activation
-timeout is killed and counts as one more failure. Past ``max_restarts`` the component's
-``on_giveup`` system actions (log, publish...) run here, in the launcher.
+After a crash or a hang the supervisor respawns the process under the restart policy with
+``--autostart inactive``: the new process configures itself while DDS discovery runs;
+once it answers ``get_state`` this backend activates it if it was ACTIVE (the component
+re-arms its events on activate). The children get the transport of
+:mod:`sugarcoat.launch.transport` (UDP with big socket buffers plus shared memory) unless
+the user configured the middleware. A process that does not come back within the
+activation timeout is killed and counts as one more failure. Past ``max_restarts`` the
+component's ``on_giveup`` system actions (log, publish...) run here, in the launcher.
 """
 
 from __future__ import annotations
@@ -30,12 +33,15 @@ from sugarcoat.launch.results import ComponentInfo
 from sugarcoat.launch.retry_wait import RemoteRetries, class_retries
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 from sugarcoat.launch.supervisor import Supervisor
+from sugarcoat.launch.transport import TransportProfile, has_large_topics
 from sugarcoat.protocol import lifecycle
 from sugarcoat.protocol.health import health_name
 
 __all__ = ["ProcessesBackend"]
 
 _log = logging.getLogger("sugarcoat.launch.processes")
+#: deadline of one ``get_state`` probe of a respawned process (s); then another is sent
+_PROBE_S = 0.25
 
 
 class ProcessesBackend:
@@ -47,6 +53,8 @@ class ProcessesBackend:
         hang_timeout: seconds without heartbeat before a child counts as hung.
         activation_timeout: deadline of a bring-up (first or after a restart).
         node_name: name of the launcher's own node.
+        transport: ``auto`` (our profile for the children) or ``default`` (the
+            middleware's defaults): :mod:`sugarcoat.launch.transport`.
     """
 
     mode = "processes"
@@ -58,12 +66,14 @@ class ProcessesBackend:
         hang_timeout: float = 1.0,
         activation_timeout: float = 10.0,
         node_name: str = "sugarcoat_launcher",
+        transport: str = "auto",
     ) -> None:
         import rclpy
         from rclpy.context import Context
         from rclpy.node import Node
         from rclpy.signals import SignalHandlerOptions
 
+        self.transport = TransportProfile(transport, large=has_large_topics(specs))
         self.specs = {s.name: s for s in specs}
         self.activation_timeout = activation_timeout
         self.context = Context()
@@ -76,6 +86,8 @@ class ProcessesBackend:
         self.wanted: dict[str, str] = {}  # name -> "active" | "inactive"
         self.gave_up: list[str] = []
         self._bringup_exit: dict[str, int | None] = {}
+        #: ``{name: time.monotonic()}`` when a respawned process was last confirmed back
+        self.recovered: dict[str, float] = {}
         self._stopping = threading.Event()
         self._closed = False
         self.giveup_handlers: list[Any] = []
@@ -89,6 +101,8 @@ class ProcessesBackend:
             on_exit=self._on_exit,
             on_giveup=self._on_giveup,
             confirm_hang=self._confirm_hang,
+            env=self.transport.environment(),
+            autostart=lambda name: "inactive",  # activate stays the launcher's call
         )
         for spec in specs:
             self.supervisor.add(spec)
@@ -119,23 +133,44 @@ class ProcessesBackend:
         self.driver.submit(self._recover, name)
 
     def _recover(self, name: str) -> bool:
-        """Bring a respawned process back to its wanted state, or fail it.
+        """Wait until a respawned process brought itself to its wanted state, or fail it.
 
-        The driver probes ``get_state`` first (state unknown after reset), so the dead
-        process's server, still in the DDS graph, is never mistaken for the new one.
+        The process was started with ``--autostart inactive``: it configures itself while
+        DDS discovery runs. Once it answers the launcher's ``get_state`` — an answer comes
+        from a live server that can reach us (the dead process's server may still be in
+        the DDS graph) — the launcher activates it: ACTIVE is reached only through the
+        launcher's call, so whoever sees it ACTIVE can call it (Monitor actions,
+        shutdown). Probes are repeated every ``_PROBE_S``. A process whose autostart fails
+        exits (code 4) and the restart policy takes over.
         """
         deadline = time.monotonic() + self.activation_timeout
         target = self.wanted.get(name, "active")
-        ok = self.driver.transition_now(name, "configure", self.activation_timeout)
-        if ok and target == "active":
-            remaining = max(0.05, deadline - time.monotonic())
-            ok = self.driver.transition_now(name, "activate", remaining)
+        child = self.supervisor.children[name]
+        pid, base = child.pid, self.driver.heartbeat(name).count
+        ok = armed = False
+        while time.monotonic() < deadline and not self._stopping.is_set():
+            if child.pid != pid or pid is None:
+                return False  # it exited (and maybe was respawned): the supervisor handles it
+            hb = self.driver.heartbeat(name)
+            if not armed and hb.count > base and hb.lifecycle_state in ("inactive", "active"):
+                # it beats: a hang from now on is detected (and killed) even while the
+                # launcher's calls cannot reach it yet
+                self.supervisor.expect_heartbeat(name, True)
+                armed = True
+            state = self.driver.get_state_now(name, _PROBE_S)
+            if state in ("inactive", "active"):
+                ok = state == target or (target == "active" and self.driver.transition_now(
+                    name, "activate", max(0.05, deadline - time.monotonic())))
+                break
+        if ok:
+            self.driver.set_known_state(name, target)
+            self.recovered[name] = time.monotonic()
         if self._stopping.is_set():
             return ok
         if ok:
             self.supervisor.mark_running(name)
             _log.info("component %s is %s again", name, target.upper())
-        else:
+        elif child.pid == pid:
             self.supervisor.fail(name, f"not {target.upper()} after restart")
         return ok
 
@@ -239,6 +274,7 @@ class ProcessesBackend:
         if any(p is not None for p in self.supervisor.pids().values()):
             self.supervisor.kill_all()
         self.supervisor.close()
+        self.transport.close()
         self.driver.close()
         joined = self.pool.stop(timeout=2.0)
         if joined:

@@ -65,6 +65,7 @@ class ChildProcess:
     probe: Future[bool] | None = None  # a pending hang confirmation
     probe_count: int = 0  # heartbeats seen when the probe was sent
     spawned_at: float | None = None
+    autostart: str | None = None  # "active"|"inactive": the child brings itself there
     history: list[dict[str, Any]] = field(default_factory=list)
 
     @property
@@ -97,6 +98,12 @@ class Supervisor:
             ``get_state`` either). Guards against heartbeats that arrive late because the
             launcher itself is starved of CPU. A stopped process (SIGSTOP, ``T`` in /proc)
             is killed without asking.
+        env: the environment of the children (default: this process's).
+        autostart: ``fn(name) -> "active" | "inactive" | None`` asked before a *restart*
+            spawns a process: the state the child brings itself to (``--autostart``), so
+            that recovery does not wait for the launcher's lifecycle service calls to reach
+            the new process (slow after a SIGKILL: docs/performance.md, P4). First starts
+            are always driven by the launcher (dependency order).
     """
 
     def __init__(
@@ -109,6 +116,8 @@ class Supervisor:
         on_giveup: Callable[[str], None] | None = None,
         poll_period: float = 0.05,
         confirm_hang: Callable[[str], Future[bool]] | None = None,
+        env: dict[str, str] | None = None,
+        autostart: Callable[[str], str | None] | None = None,
     ) -> None:
         self.policy = policy
         self.hang_timeout = hang_timeout
@@ -118,6 +127,8 @@ class Supervisor:
         self._on_giveup = on_giveup
         self._confirm_hang = confirm_hang
         self._poll = poll_period
+        self._env = env
+        self._autostart = autostart
         self.children: dict[str, ChildProcess] = {}
         self._commands: queue.Queue[tuple[Callable[[], Any], Future[Any]]] = queue.Queue()
         self._wake = threading.Event()
@@ -297,14 +308,18 @@ class Supervisor:
             text = "@" + child.desc_file
         # -P: the current directory is not put on the child's sys.path (a json.py there
         # would run inside every component); PYTHONPATH and site-packages still apply.
-        return [
+        argv = [
             sys.executable, "-P", "-m", "sugarcoat.launch.executable",
             "--description", text, "--parent-pid", str(os.getpid()),
         ]
+        if child.autostart:
+            argv += ["--autostart", child.autostart]
+        return argv
 
     def _spawn(self, child: ChildProcess) -> int:
         child.proc = subprocess.Popen(  # noqa: S603 - argv list, no shell
-            self._argv(child), env=dict(os.environ), start_new_session=True
+            self._argv(child), env=dict(os.environ if self._env is None else self._env),
+            start_new_session=True,
         )
         child.spawned_at = time.monotonic()
         child.killed = False
@@ -358,6 +373,8 @@ class Supervisor:
                         child.history.append({"event": "scheduled", "delay": delay, "t": now})
                 elif child.phase == "restarting" and child.restart_at is not None:
                     if now >= child.restart_at:
+                        child.autostart = self._autostart(child.name) if self._autostart \
+                            else None
                         self._spawn(child)
                         child.phase = "running"
                         respawned.append(child.name)
@@ -370,6 +387,7 @@ class Supervisor:
         for name in respawned:
             if self._on_respawned:
                 self._on_respawned(name)
+
 
     def _check_hang(self, child: ChildProcess, proc: subprocess.Popen[bytes], now: float) -> None:
         """Kill ``child`` when it is hung (called in the supervisor thread, under the lock)."""

@@ -431,6 +431,7 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
             policy=restart.policy, max_restarts=restart.max_restarts, window=restart.window,
             backoff=restart.backoff, max_backoff=restart.max_backoff),
         "name": model.name,
+        "transport": model.launch.transport,
     }
     if host is not None:
         from sugarcoat.launch.hosts import HostShare

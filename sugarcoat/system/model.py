@@ -144,6 +144,10 @@ class LaunchSpec:
                                       schema={"type": "number", "exclusiveMinimum": 0})
     restart: RestartSpec = field("restart policy of component processes",
                                  factory=RestartSpec)
+    transport: str = field("DDS transport of component processes: auto (our profile, large "
+                           "shared-memory segments for large-message topics), large, or "
+                           "default (the middleware's)", default="auto",
+                           schema={"enum": ["auto", "large", "default"]})
     loc: Loc | None = _loc()
 
 

@@ -87,17 +87,36 @@ def test_p3b_reduced_all_active_and_discovered():
     assert r["raw"]
 
 
-def test_p4_reduced_recovers_after_kill():
+def test_p4_reduced_recovers_after_kill_and_hang():
     r = _snippet("""
         import json
-        from bench.p4_recovery import _round, raw_respawn
+        from bench.p4_recovery import measure_range
         notes = []
-        cold, recov, ok = _round("smoke", 1, notes)
-        raw = raw_respawn(2)
-        print(json.dumps({"ok": ok, "recov": recov, "raw": raw, "notes": notes}))
-    """)
-    assert r["ok"] and len(r["recov"]) == 1, r["notes"]
-    assert len(r["raw"]) == 2
+        fig, ok = measure_range("LOCALHOST", 1, 1, 2, notes)
+        print(json.dumps({"ok": ok, "fig": fig, "notes": notes}))
+    """, timeout=120)
+    fig = r["fig"]
+    assert r["ok"], r["notes"]
+    for key in ("cold_active", "cold_data", "kill_active", "kill_data", "hang_active",
+                "hang_data"):
+        assert len(fig[key]) == 1, (key, r["notes"])
+    assert len(fig["raw_publisher_spawn"]) == 2 and len(fig["raw_service_after_kill"]) == 1
+    assert set(fig["ratios"]) == {"kill_active", "kill_data", "hang_active", "hang_data"}
+
+
+def test_p7_reduced_images_reach_the_sink():
+    r = _snippet("""
+        import json, os, tempfile
+        from pathlib import Path
+        os.environ["PYTHONPATH"] = str(Path.cwd())
+        from bench.p7_large_messages import dora, ours
+        tmp = tempfile.mkdtemp()
+        lat, cpu = ours(5.0, "processes", "auto", tmp)
+        d = dora(2.0, tmp)
+        print(json.dumps({"ours": len(lat), "dora": None if d is None else len(d[0])}))
+    """, timeout=120)
+    assert r["ours"] >= 10  # 30 Hz for 5 s from start(), minus discovery (up to ~3 s)
+    assert r["dora"] is None or r["dora"] >= 10
 
 
 def test_p5_quick_mode_validates():

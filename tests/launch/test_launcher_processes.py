@@ -100,6 +100,36 @@ def test_kill9_restarts_to_active(system):
     assert recovered < 10.0
 
 
+def _proc_argv_env(pid: int) -> tuple[list[str], dict[str, str]]:
+    argv = open(f"/proc/{pid}/cmdline", "rb").read().decode().split("\0")
+    env = dict(kv.split("=", 1) for kv in
+               open(f"/proc/{pid}/environ", "rb").read().decode().split("\0") if "=" in kv)
+    return argv, env
+
+
+def test_restart_autostarts_with_the_transport_profile(system):
+    """First starts are driven by the launcher; a restarted process gets --autostart with
+    the state it must reach; every child gets our Fast DDS profile (the parent has none)."""
+    la, rec = system
+    first_pid = la.status()["p_sensor"].pid
+    argv, env = _proc_argv_env(first_pid)
+    assert "--autostart" not in argv
+    profile = env.get("FASTRTPS_DEFAULT_PROFILES_FILE", "")
+    assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in os.environ
+    assert profile and "sugar_udp" in open(profile).read()
+    if os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST":
+        assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SYSTEM_DEFAULT"
+    os.kill(first_pid, signal.SIGKILL)
+    assert wait_until(lambda: _active(la, "p_sensor", first_pid), 15.0), la.status()["p_sensor"]
+    new = la.status()["p_sensor"].pid
+    argv, env = _proc_argv_env(new)
+    assert argv[argv.index("--autostart") + 1] == "inactive"
+    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == profile
+    mine = [x for x in read_records(rec) if x["pid"] == new and x["name"] == "p_sensor"]
+    assert [x["cb"] for x in mine if x["phase"] == "end"][:2] == [
+        "configure", "activate"], mine
+
+
 def test_sigstop_is_detected_and_restarted(system):
     la, _ = system
     assert wait_until(lambda: la.status()["p_driver"].heartbeat_age is not None, 5.0)

@@ -1,0 +1,208 @@
+"""The DDS transport the Launcher gives the component processes it starts.
+
+Measured (docs/performance.md, P4 and P7): Fast DDS's defaults make a process that
+replaces a SIGKILLed one hard to reach for 1.5–3.5 s when shared memory is involved, and
+a 640×480 RGB Image (921 KB) takes 13 ms between two processes, because it does not fit
+the 512 KB shared-memory segments and goes over UDP fragments through 208 KB socket
+buffers. The children's profile: **UDPv4 with 4 MB socket buffers** (capped by
+``net.core.rmem_max`` / ``wmem_max``) **plus shared memory**, with 16 MB segments when the
+system has large-message topics (P7: 12.6 → 1.4 ms). UDP-only children were measured too:
+an outside subscriber then took ~3 s to see a restarted child's data (docs/performance.md).
+
+``TransportProfile.environment()`` returns the environment of a child: the parent's, plus
+``FASTRTPS_DEFAULT_PROFILES_FILE`` pointing at a profile written by :class:`TransportProfile`.
+Discovery ranges:
+
+- default / ``SUBNET``: the profile sets the transport only; discovery stays multicast.
+- ``LOCALHOST``: rmw_fastrtps would add its own shared-memory transport to any profile, so
+  the child gets ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT`` and the profile does what
+  rmw does for LOCALHOST (no multicast discovery, ``127.0.0.1`` as initial peer, 32
+  participant ids probed), with UDP bound to the loopback interface.
+
+Left untouched (the user's settings win, passed on as they are): any
+``FASTRTPS_DEFAULT_PROFILES_FILE`` / ``FASTDDS_*`` / ``RMW_FASTRTPS_*`` variable, another
+``RMW_IMPLEMENTATION``, ``ROS_AUTOMATIC_DISCOVERY_RANGE`` ``OFF`` or ``SYSTEM_DEFAULT``,
+``LOCALHOST`` with ``ROS_STATIC_PEERS``, and ``ROS_LOCALHOST_ONLY=1``; also ``mode="default"``.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "TransportProfile", "applies", "profile_xml", "TRANSPORT_MODES", "LARGE_TYPES",
+    "LARGE_SEGMENT", "has_large_topics",
+]
+
+#: ``auto``: the profile above when the environment allows it, with large shared-memory
+#: segments when the system has large-message topics (:data:`LARGE_TYPES`); ``large``: the
+#: same, large segments always; ``default``: the middleware's own defaults (the parent's
+#: environment, unchanged).
+TRANSPORT_MODES = ("auto", "large", "default")
+#: message types that make ``auto`` use :data:`LARGE_SEGMENT` shared-memory segments
+LARGE_TYPES = frozenset({"Image", "CompressedImage", "PointCloud2", "OccupancyGrid",
+                         "sensor_msgs/msg/Image", "sensor_msgs/msg/CompressedImage",
+                         "sensor_msgs/msg/PointCloud2", "nav_msgs/msg/OccupancyGrid"})
+#: bytes of a large shared-memory segment (the 921 KB Image fits; Fast DDS's default 512 KB)
+LARGE_SEGMENT = 16 * 1024 * 1024
+PROFILE_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
+_USER_PREFIXES = ("FASTDDS_", "FASTRTPS_", "RMW_FASTRTPS_")
+_BUFFER = 4 * 1024 * 1024
+_LOCALHOST_PEERS_RANGE = 32  # what rmw_fastrtps uses for LOCALHOST
+
+
+def _sysctl(name: str) -> int | None:
+    try:
+        return int(Path(f"/proc/sys/net/core/{name}").read_text().strip())
+    except (OSError, ValueError):
+        return None
+
+
+def _buffer_sizes() -> tuple[int | None, int | None]:
+    """(send, receive) socket buffer sizes: 4 MB, or the kernel's maximum when lower.
+
+    None where the maximum cannot be read (the middleware's default is kept): Fast DDS
+    refuses to start a transport whose buffer size the kernel does not grant.
+    """
+    out: list[int | None] = []
+    for name in ("wmem_max", "rmem_max"):
+        top = _sysctl(name)
+        out.append(None if top is None else min(_BUFFER, top))
+    return out[0], out[1]
+
+
+def profile_xml(localhost: bool, send_buffer: int | None = None,
+                receive_buffer: int | None = None, announce: float | None = None,
+                shm: bool = False, segment: int | None = None) -> str:
+    """The Fast DDS XML profile text: UDPv4 (``shm``: and shared memory, Fast DDS's default
+    segment size); ``localhost``: LOCALHOST discovery; ``announce``: seconds between
+    participant announcements (Fast DDS's default 3 s); ``segment``: shared-memory segment
+    size in bytes (Fast DDS's default 512 KB)."""
+    extra = ""
+    if send_buffer:
+        extra += f"<sendBufferSize>{int(send_buffer)}</sendBufferSize>"
+    if receive_buffer:
+        extra += f"<receiveBufferSize>{int(receive_buffer)}</receiveBufferSize>"
+    builtin = ""
+    periods = ""
+    if announce:
+        sec, nsec = int(announce), int(round((announce - int(announce)) * 1e9))
+        periods = (f"<discovery_config><leaseAnnouncement><sec>{sec}</sec><nanosec>{nsec}"
+                   "</nanosec></leaseAnnouncement></discovery_config>")
+    if localhost:
+        extra += (f"<maxInitialPeersRange>{_LOCALHOST_PEERS_RANGE}</maxInitialPeersRange>"
+                  "<interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>")
+        loopback = "<locator><udpv4><address>127.0.0.1</address></udpv4></locator>"
+        builtin = (f"<metatrafficUnicastLocatorList>{loopback}"
+                   f"</metatrafficUnicastLocatorList><initialPeersList>{loopback}"
+                   "</initialPeersList>")
+    if builtin or periods:
+        builtin = f"<builtin>{periods}{builtin}</builtin>"
+    seg = f"<segment_size>{int(segment)}</segment_size>" if segment else ""
+    shm_desc = ("    <transport_descriptor><transport_id>sugar_shm</transport_id><type>SHM</type>"
+                f"{seg}</transport_descriptor>\n") if shm else ""
+    shm_use = "<transport_id>sugar_shm</transport_id>" if shm else ""
+    return (
+        '<?xml version="1.0" encoding="UTF-8" ?>\n'
+        '<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">\n'
+        "  <transport_descriptors>\n"
+        f"{shm_desc}"
+        "    <transport_descriptor><transport_id>sugar_udp</transport_id><type>UDPv4</type>"
+        f"{extra}</transport_descriptor>\n"
+        "  </transport_descriptors>\n"
+        '  <participant profile_name="sugarcoat" is_default_profile="true">\n'
+        f"    <rtps>{builtin}<userTransports>{shm_use}<transport_id>sugar_udp</transport_id>"
+        "</userTransports><useBuiltinTransports>false</useBuiltinTransports></rtps>\n"
+        "  </participant>\n"
+        "</profiles>\n"
+    )
+
+
+def _range_of(env: Mapping[str, str]) -> str | None:
+    """The discovery range the profile applies for (``subnet``/``localhost``), or None."""
+    if env.get("ROS_LOCALHOST_ONLY", "") == "1":
+        return None  # deprecated switch; rcl gives it precedence over everything
+    rng = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "")
+    if rng in ("", "SUBNET"):
+        return "subnet"
+    if rng == "LOCALHOST" and not env.get("ROS_STATIC_PEERS", "").strip():
+        return "localhost"
+    return None  # OFF, SYSTEM_DEFAULT, static peers, or a value rcl would warn about
+
+
+def applies(env: Mapping[str, str], mode: str = "auto") -> str | None:
+    """The range our profile is used for in ``env`` (None: ``env`` is passed on as is)."""
+    if mode == "default":
+        return None
+    if any(k.startswith(_USER_PREFIXES) for k in env):
+        return None
+    if env.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp") not in ("", "rmw_fastrtps_cpp"):
+        return None
+    return _range_of(env)
+
+
+class TransportProfile:
+    """Writes the profiles into a private temporary directory (0700), removed on close.
+
+    Args:
+        mode: one of :data:`TRANSPORT_MODES`.
+        announce: seconds between participant announcements (None: Fast DDS's 3 s).
+        shm: shared memory beside UDP (the children: messages that fit a segment go
+            through it; the launcher: False, UDP only).
+        large: large-message topics in the system (``auto``: :data:`LARGE_SEGMENT`).
+    """
+
+    def __init__(self, mode: str = "auto", announce: float | None = None,
+                 shm: bool = True, large: bool = False) -> None:
+        if mode not in TRANSPORT_MODES:
+            from sugarcoat.errors import LaunchError
+
+            raise LaunchError(f"unknown transport mode {mode!r}", expected=list(TRANSPORT_MODES),
+                              got=mode)
+        self.mode = mode
+        self.announce = announce
+        self.shm = shm
+        self.segment = LARGE_SEGMENT if shm and (large or mode == "large") else None
+        self._dir: str | None = None
+
+    def path(self, localhost: bool) -> str:
+        """The profile file for the range (written on first use)."""
+        if self._dir is None:
+            self._dir = tempfile.mkdtemp(prefix="sugar-transport-")
+        path = Path(self._dir) / ("localhost.xml" if localhost else "subnet.xml")
+        if not path.exists():
+            path.write_text(profile_xml(localhost, *_buffer_sizes(), announce=self.announce,
+                                        shm=self.shm, segment=self.segment), encoding="utf-8")
+        return str(path)
+
+    def environment(self, base: Mapping[str, str] | None = None) -> dict[str, str]:
+        """The environment of a child process (a copy of ``base`` or ``os.environ``)."""
+        env = dict(os.environ if base is None else base)
+        rng = applies(env, self.mode)
+        if rng is None:
+            return env
+        env[PROFILE_ENV] = self.path(rng == "localhost")
+        if rng == "localhost":
+            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
+        return env
+
+    def close(self) -> None:
+        """Remove the profile files."""
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
+            self._dir = None
+
+
+def has_large_topics(specs: Iterable[Any]) -> bool:
+    """True when a component description has an input or output of :data:`LARGE_TYPES`."""
+    for spec in specs:
+        for topic in [*(getattr(spec, "inputs", None) or []),
+                      *(getattr(spec, "outputs", None) or [])]:
+            if isinstance(topic, Mapping) and topic.get("msg_type") in LARGE_TYPES:
+                return True
+    return False

@@ -1,0 +1,113 @@
+"""The transport profile the Launcher gives its component processes (no ROS needed)."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from sugarcoat.errors import LaunchError
+from sugarcoat.launch import transport
+from sugarcoat.launch.transport import (
+    LARGE_SEGMENT,
+    PROFILE_ENV,
+    TransportProfile,
+    applies,
+    has_large_topics,
+    profile_xml,
+)
+
+NS = "{http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles}"
+
+
+@pytest.mark.parametrize(("env", "expected"), [
+    ({}, "subnet"),
+    ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET"}, "subnet"),
+    ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}, "localhost"),
+    ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_STATIC_PEERS": "10.0.0.2"}, None),
+    ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"}, None),
+    ({"ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT"}, None),
+    ({"ROS_LOCALHOST_ONLY": "1"}, None),
+    ({"FASTRTPS_DEFAULT_PROFILES_FILE": "/x.xml"}, None),
+    ({"FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}, None),
+    ({"RMW_FASTRTPS_USE_QOS_FROM_XML": "1"}, None),
+    ({"RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp"}, None),
+    ({"RMW_IMPLEMENTATION": "rmw_fastrtps_cpp"}, "subnet"),
+])
+def test_applies_only_where_the_user_did_not_configure_the_middleware(env, expected):
+    assert applies(env) == expected
+    assert applies(env, "default") is None
+
+
+def _parse(text: str) -> ET.Element:
+    return ET.fromstring(text.encode())  # noqa: S314 - our own generated text
+
+
+def test_localhost_profile_is_what_rmw_does_without_its_extra_transports():
+    root = _parse(profile_xml(True, 1000, 2000, shm=True, segment=LARGE_SEGMENT))
+    descs = {d.findtext(f"{NS}transport_id"): d for d in root.iter(f"{NS}transport_descriptor")}
+    assert set(descs) == {"sugar_udp", "sugar_shm"}
+    udp = descs["sugar_udp"]
+    assert udp.findtext(f"{NS}sendBufferSize") == "1000"
+    assert udp.findtext(f"{NS}receiveBufferSize") == "2000"
+    assert udp.findtext(f"{NS}maxInitialPeersRange") == "32"
+    assert descs["sugar_shm"].findtext(f"{NS}segment_size") == str(LARGE_SEGMENT)
+    rtps = root.find(f"{NS}participant/{NS}rtps")
+    assert rtps is not None and rtps.findtext(f"{NS}useBuiltinTransports") == "false"
+    peers = rtps.find(f"{NS}builtin/{NS}initialPeersList")
+    assert peers is not None and "127.0.0.1" in ET.tostring(peers).decode()
+
+
+def test_subnet_profile_keeps_multicast_discovery():
+    root = _parse(profile_xml(False))
+    assert root.find(f".//{NS}initialPeersList") is None
+    assert root.find(f".//{NS}metatrafficUnicastLocatorList") is None
+    assert root.find(f".//{NS}sendBufferSize") is None  # no size: the middleware's
+
+
+def test_buffers_never_exceed_the_kernel_maximum(monkeypatch):
+    monkeypatch.setattr(transport, "_sysctl", lambda name: 1_000_000)
+    assert transport._buffer_sizes() == (1_000_000, 1_000_000)
+    monkeypatch.setattr(transport, "_sysctl", lambda name: None)
+    assert transport._buffer_sizes() == (None, None)
+    monkeypatch.setattr(transport, "_sysctl", lambda name: 64 * 1024 * 1024)
+    assert transport._buffer_sizes() == (4 * 1024 * 1024, 4 * 1024 * 1024)
+
+
+def test_environment_of_a_child_and_cleanup():
+    prof = TransportProfile("auto")
+    env = prof.environment({"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "7"})
+    path = Path(env[PROFILE_ENV])
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SYSTEM_DEFAULT"
+    assert env["ROS_DOMAIN_ID"] == "7"
+    assert path.is_file() and "sugar_shm" in path.read_text()
+    assert (path.parent.stat().st_mode & 0o777) == 0o700
+    sub = prof.environment({})
+    assert "ROS_AUTOMATIC_DISCOVERY_RANGE" not in sub and sub[PROFILE_ENV] != str(path)
+    prof.close()
+    assert not path.exists()
+
+
+def test_user_settings_are_passed_on_untouched():
+    user = {"FASTRTPS_DEFAULT_PROFILES_FILE": "/mine.xml",
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    prof = TransportProfile("auto")
+    assert prof.environment(user) == user
+    assert TransportProfile("default").environment({"A": "1"}) == {"A": "1"}
+    prof.close()
+
+
+def test_unknown_mode_is_refused():
+    with pytest.raises(LaunchError, match="unknown transport mode"):
+        TransportProfile("fast")
+
+
+def test_large_topics_choose_large_segments():
+    assert has_large_topics([type("S", (), {"inputs": [{"msg_type": "Image"}],
+                                            "outputs": []})()])
+    assert not has_large_topics([type("S", (), {"inputs": [{"msg_type": "Float32"}],
+                                                "outputs": None})()])
+    assert TransportProfile(large=True).segment == LARGE_SEGMENT
+    assert TransportProfile("large").segment == LARGE_SEGMENT
+    assert TransportProfile().segment is None
