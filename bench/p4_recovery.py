@@ -115,15 +115,17 @@ class Observer:
 
 def _wait_active(la: Any, old: int | None, since: float, limit: float = 30.0) -> float | None:
     """When the launcher confirmed the new process ACTIVE (its ``get_state`` answer: the
-    component's own heartbeat saying ACTIVE comes earlier and does not count)."""
+    component's own heartbeat saying ACTIVE comes earlier and does not count). Waits on
+    the backend's recovery event (no polling: the launcher shares this process's CPU)."""
     deadline = time.monotonic() + limit
-    while time.monotonic() < deadline:
+    while True:
+        back = la.backend.wait_recovered(NAME, since, max(0.0, deadline - time.monotonic()))
+        if back is None:
+            return None
         info = la.status()[NAME]
-        back = la.backend.recovered.get(NAME, 0.0)
-        if back > since and info.lifecycle_state == "active" and info.pid not in (None, old):
+        if info.lifecycle_state == "active" and info.pid not in (None, old):
             return back
-        time.sleep(0.002)
-    return None
+        since = back  # a recovery of an older incarnation: wait for the next one
 
 
 def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
@@ -169,7 +171,8 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
                 os.kill(old, signal.SIGKILL)
             active = _wait_active(la, old, t1)
             if active is None:
-                notes.append(f"round {tag}: not ACTIVE again after {'hang' if hang else 'kill'}")
+                notes.append(f"round {tag}: not ACTIVE again after {'hang' if hang else 'kill'}"
+                             f": {_history(la, t1)}")
                 return False
             if hang:
                 hist = la.backend.supervisor.children[NAME].history
@@ -191,6 +194,14 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
     finally:
         la.stop()
     return True
+
+
+def _history(la: Any, since: float) -> str:
+    """What the supervisor did since ``since`` (for a failure note)."""
+    child = la.backend.supervisor.children[NAME]
+    events = [{k: (round(v - since, 3) if k == "t" else v) for k, v in h.items()}
+              for h in child.history if h["t"] >= since]
+    return f"{events}; status {la.status()[NAME]}; heartbeat {la.backend.driver.heartbeat(NAME)}"
 
 
 _PUB = r"""

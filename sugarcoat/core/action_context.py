@@ -237,6 +237,33 @@ class ActionContext:
             request = msg_from_dict(cli.srv_type.Request, request)
         return _wait_future(cli.call_async(request), timeout, f"service {name!r}", cli)
 
+    def probe(self, srv_type: Any, name: str, request: Any, timeout: float,
+              period: float = 0.25) -> bool:
+        """True once a live server of ``name`` answered ``request`` through this context's
+        own (cached) client, re-sent every ``period`` s; False at ``timeout``.
+
+        "Service ready" only says *some* server is in the graph: after a kill -9 the dead
+        process's server stays there until its lease ends, and a request written before
+        the client matched the new server is never delivered to it. Only an answer proves
+        that this client reaches a live server. ``request`` must have no effect (a
+        ``get_state``, an ExecuteMethod with an empty name): it may be served several times.
+        """
+        deadline = time.monotonic() + timeout
+        cli = self.client(srv_type, name)
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0 or not _wait_ready(cli.service_is_ready, left):
+                return False
+            done = threading.Event()
+            fut = cli.call_async(request)
+            fut.add_done_callback(lambda _f, d=done: d.set())
+            if done.wait(min(period, max(0.0, deadline - time.monotonic()))):
+                return True
+            try:
+                cli.remove_pending_request(fut)  # a late answer to it is dropped
+            except Exception:  # noqa: S110 - answered meanwhile
+                pass
+
     def send_goal(self, action_type: Any, server_name: str, goal: Any,
                   timeout: float | None = None, wait_result: bool = False) -> Any:
         """Send an action goal; return the goal handle (or the result if ``wait_result``).

@@ -248,6 +248,34 @@ class Monitor(Node):
         """
         return self.action_context.execute_method(component, name, kwargs, timeout)
 
+    def confirm_reachable(self, component: str, timeout: float) -> bool:
+        """Block until this Monitor's own ``get_state`` and ExecuteMethod clients of
+        ``component`` are answered by a live server (True), or ``timeout`` passes (False).
+
+        The processes backend calls it when it brings a respawned process back, before
+        activating it: whoever sees the component ACTIVE again can have the Monitor call
+        it (system actions, ``sugar call``), though the killed process's server may still
+        be in the DDS graph. Probes have no effect: ``get_state`` and an ExecuteMethod with
+        an empty name (answered "unknown action", never run). ExecuteMethod is not waited
+        for when no server of it is in the graph at all (a plain lifecycle node).
+        """
+        from lifecycle_msgs.srv import GetState
+        from sugarcoat_interfaces.srv import ExecuteMethod
+
+        deadline = time.monotonic() + timeout
+        nothing = ExecuteMethod.Request()
+        nothing.name = ""
+        nothing.kwargs_json = "{}"
+        for srv, suffix, req, optional in ((GetState, "get_state", GetState.Request(), False),
+                                           (ExecuteMethod, "execute_method", nothing, True)):
+            service = f"{component}/{suffix}"
+            if optional and not self.action_context.client(srv, service).service_is_ready():
+                continue
+            left = deadline - time.monotonic()
+            if not self.action_context.probe(srv, service, req, left):
+                return False
+        return True
+
     def change_state(self, component: str, transition: int | str,
                      timeout: float | None = None) -> bool:
         """Request a lifecycle transition; True when the component accepted it."""

@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures import Future
 from typing import Any
 
@@ -88,9 +89,13 @@ class ProcessesBackend:
         self._bringup_exit: dict[str, int | None] = {}
         #: ``{name: time.monotonic()}`` when a respawned process was last confirmed back
         self.recovered: dict[str, float] = {}
+        self._recovered_cv = threading.Condition()
         self._stopping = threading.Event()
         self._closed = False
         self.giveup_handlers: list[Any] = []
+        #: ``fn(name, timeout) -> bool``: in-process clients that must reach a respawned
+        #: process before it is activated (:meth:`add_node`)
+        self.reach_checks: list[Callable[[str, float], bool]] = []
         for spec in specs:
             self.driver.add(spec.name, spec.fqn)
         self.supervisor = Supervisor(
@@ -108,9 +113,16 @@ class ProcessesBackend:
             self.supervisor.add(spec)
 
     def add_node(self, node: Any) -> None:
-        """Spin an extra node (the Monitor) in the launcher."""
+        """Spin an extra node (the Monitor) in the launcher.
+
+        A node with ``confirm_reachable(name, timeout)`` (the Monitor) is asked, when a
+        respawned process is brought back, to reach it before it is activated.
+        """
         self.extra_nodes.append(node)
         self.pool.add(node)
+        confirm = getattr(node, "confirm_reachable", None)
+        if callable(confirm):
+            self.reach_checks.append(confirm)
 
     # --- callbacks from the supervisor thread (never block) -----------------------------
     def _heartbeat(self, name: str) -> tuple[int, float | None]:
@@ -159,12 +171,15 @@ class ProcessesBackend:
                 armed = True
             state = self.driver.get_state_now(name, _PROBE_S)
             if state in ("inactive", "active"):
+                self._reach(name, deadline)
                 ok = state == target or (target == "active" and self.driver.transition_now(
                     name, "activate", max(0.05, deadline - time.monotonic())))
                 break
         if ok:
             self.driver.set_known_state(name, target)
-            self.recovered[name] = time.monotonic()
+            with self._recovered_cv:
+                self.recovered[name] = time.monotonic()
+                self._recovered_cv.notify_all()
         if self._stopping.is_set():
             return ok
         if ok:
@@ -173,6 +188,28 @@ class ProcessesBackend:
         elif child.pid == pid:
             self.supervisor.fail(name, f"not {target.upper()} after restart")
         return ok
+
+    def wait_recovered(self, name: str, since: float, timeout: float) -> float | None:
+        """Block until a respawned ``name`` is confirmed back after ``since`` (monotonic);
+        that time, or None at ``timeout``."""
+        deadline = time.monotonic() + timeout
+        with self._recovered_cv:
+            while self.recovered.get(name, float("-inf")) <= since:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return None
+                self._recovered_cv.wait(left)
+            return self.recovered[name]
+
+    def _reach(self, name: str, deadline: float) -> None:
+        """Have the in-process clients (the Monitor's) reach the respawned ``name``."""
+        for check in list(self.reach_checks):
+            try:
+                if check(name, max(0.05, deadline - time.monotonic())):
+                    continue
+                _log.warning("component %s: %r did not reach the new process", name, check)
+            except Exception:  # a check must never break the recovery
+                _log.exception("component %s: reachability check %r failed", name, check)
 
     def _on_giveup(self, name: str) -> None:
         if name not in self.gave_up:

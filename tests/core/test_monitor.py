@@ -246,3 +246,19 @@ def test_namespaced_monitor_reaches_namespaced_components(ros):
     assert mon.wait_for_status("ns_comp", lambda s: s.lifecycle_label == "inactive", timeout=5)
     assert mon.change_state("ns_comp", "configure", timeout=5)
     assert lc_state(comp) == State.PRIMARY_STATE_INACTIVE
+
+
+def test_confirm_reachable_probes_without_effect(ros):
+    """The probe the processes backend runs before activating a respawned process: an
+    answer from get_state and from ExecuteMethod (an empty name: answered, never run)."""
+    comp = ros.add(Lc("comp_reach", context=ros.context))
+    calls = serve_execute(comp, {"halt": True})
+    mon = ros.add(Monitor("mon_reach", components_names=["comp_reach", "plain_lc", "ghost_r"],
+                          context=ros.context))
+    assert mon.confirm_reachable("comp_reach", 10.0)
+    assert calls and {c[0] for c in calls} == {""}  # no action ran
+    ros.add(Lc("plain_lc", context=ros.context))  # no ExecuteMethod server: not waited for
+    assert mon.confirm_reachable("plain_lc", 10.0)
+    t0 = time.monotonic()
+    assert not mon.confirm_reachable("ghost_r", 0.3)
+    assert time.monotonic() - t0 < 2.0

@@ -100,6 +100,20 @@ def test_kill9_restarts_to_active(system):
     assert recovered < 10.0
 
 
+def test_the_monitor_reaches_a_respawned_process_once_it_is_active(system):
+    """A respawned process is activated only once the Monitor's own clients got an answer
+    from it: when the launcher reports it back, the Monitor's next call is answered by the
+    new process at once (not sent to the killed one, still in the DDS graph)."""
+    la, _ = system
+    assert la.monitor is not None
+    old = la.status()["p_logger"].pid
+    t0 = time.monotonic()
+    os.kill(old, signal.SIGKILL)
+    assert la.backend.wait_recovered("p_logger", t0, 15.0), la.status()["p_logger"]
+    assert la.monitor.get_state("p_logger", timeout=5.0) == "active"
+    assert _active(la, "p_logger", old)
+
+
 def _proc_argv_env(pid: int) -> tuple[list[str], dict[str, str]]:
     argv = open(f"/proc/{pid}/cmdline", "rb").read().decode().split("\0")
     env = dict(kv.split("=", 1) for kv in
