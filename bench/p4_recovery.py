@@ -275,6 +275,7 @@ for _ in range(int(sys.argv[2])):
     t0 = time.monotonic()
     proc = subprocess.Popen([sys.executable, "-c", sys.argv[1]])
     deadline = t0 + 20.0
+    got = None
     while time.monotonic() < deadline:
         if not cli.service_is_ready():
             time.sleep(0.005)
@@ -283,28 +284,30 @@ for _ in range(int(sys.argv[2])):
         fut = cli.call_async(Trigger.Request())
         fut.add_done_callback(lambda _f, d=done: d.set())
         if done.wait(0.1):
-            out.append(time.monotonic() - t0)
+            got = time.monotonic() - t0
             break
         cli.remove_pending_request(fut)
+    out.append(got)  # None: no answer within 20 s
     proc.kill(); proc.wait()
 print(json.dumps(out), flush=True)
 """
 
 
-def raw_respawn(times: int, env: dict[str, str]) -> list[float]:
+def raw_respawn(times: int, env: dict[str, str]) -> list[float | None]:
     """Raw rclpy (the notes' control): a client process spawns a ``Trigger`` server,
-    [first start, restart after SIGKILL, ...] → first answer (s)."""
+    [first start, restart after SIGKILL, ...] → first answer (s; None: none in 20 s)."""
     proc = subprocess.run([sys.executable, "-c", _CLIENT, _SERVER, str(times)],  # noqa: S603
                           env=env, capture_output=True, text=True, timeout=30 + 25 * times,
                           check=False)
     try:
-        return [float(x) for x in json.loads(proc.stdout.strip().splitlines()[-1])]
-    except (ValueError, IndexError):
+        return [None if x is None else float(x)
+                for x in json.loads(proc.stdout.strip().splitlines()[-1])]
+    except (ValueError, IndexError, TypeError):
         return []
 
 
-def _fmt(xs: list[float]) -> str:
-    return ", ".join(f"{x:.2f}" for x in xs)
+def _fmt(xs: list[float] | list[float | None]) -> str:
+    return ", ".join("none in 20 s" if x is None else f"{x:.2f}" for x in xs)
 
 
 def _med(xs: list[float]) -> float:

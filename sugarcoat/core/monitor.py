@@ -257,7 +257,9 @@ class Monitor(Node):
         it (system actions, ``sugar call``), though the killed process's server may still
         be in the DDS graph. Probes have no effect: ``get_state`` and an ExecuteMethod with
         an empty name (answered "unknown action", never run). ExecuteMethod is not waited
-        for when no server of it is in the graph at all (a plain lifecycle node).
+        for when the graph has no server of that name at all, alive or dead (a plain
+        lifecycle node); "service ready" is no test of that: it is False while this client
+        is matched to the new server's request reader but not yet to its response writer.
         """
         from lifecycle_msgs.srv import GetState
         from sugarcoat_interfaces.srv import ExecuteMethod
@@ -269,12 +271,23 @@ class Monitor(Node):
         for srv, suffix, req, optional in ((GetState, "get_state", GetState.Request(), False),
                                            (ExecuteMethod, "execute_method", nothing, True)):
             service = f"{component}/{suffix}"
-            if optional and not self.action_context.client(srv, service).service_is_ready():
+            if optional and not self._served(service):
                 continue
             left = deadline - time.monotonic()
             if not self.action_context.probe(srv, service, req, left):
                 return False
         return True
+
+    def _served(self, service: str) -> bool:
+        """True when the graph knows a server of ``service`` (relative to this node): a
+        reader of its request topic (``rq<name>Request`` in the DDS graph; clients only
+        write to it, and make the service's name appear in the graph too)."""
+        try:
+            full = self.resolve_service_name(service)
+            return bool(self.get_subscriptions_info_by_topic(f"rq{full}Request",
+                                                             no_mangle=True))
+        except Exception:  # noqa: BLE001 - the graph could not be read: wait for it
+            return True
 
     def change_state(self, component: str, transition: int | str,
                      timeout: float | None = None) -> bool:

@@ -235,7 +235,7 @@ def test_hung_component(env: Any) -> None:
                               and s.lifecycle_state == ACTIVE], 20.0, "hanger ACTIVE again")
         obs.publish("/faults/cmd", "std_msgs/msg/String", _string("poke"))
         (rec,) = run.wait_trace("poke", 15.0)
-        assert rec["ok"] is True, rec
+        assert rec["ok"] is True, (rec, run.output()[-3000:])
     _alive_and_working(obs, run, 7.5)
 
 
