@@ -31,7 +31,7 @@ from sugarcoat.launch.lifecycle_driver import RemoteDriver
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import ComponentInfo
-from sugarcoat.launch.retry_wait import RemoteRetries, class_retries
+from sugarcoat.launch.retry_wait import RemoteRetries, class_retries, spec_retry_period
 from sugarcoat.launch.sequencing import bring_up, shut_down, take_down
 from sugarcoat.launch.supervisor import Supervisor
 from sugarcoat.launch.transport import TransportProfile, has_large_topics
@@ -225,7 +225,8 @@ class ProcessesBackend:
         """Spawn every child at once, then configure/activate in dependency order."""
         targets = graph.closure(to_activate)
         retries = RemoteRetries(  # before the spawn: it counts what the children report
-            self.driver, lambda n: class_retries(self.specs[n].component_type))
+            self.driver, lambda n: class_retries(self.specs[n].component_type),
+            lambda n: spec_retry_period(self.specs[n]))
         self.supervisor.start_all()
 
         def check() -> LaunchError | None:

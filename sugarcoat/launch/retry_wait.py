@@ -24,11 +24,15 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+import attrs
+
+from sugarcoat.limits import MIN_RATE_HZ
 from sugarcoat.protocol.lifecycle import TRANSITION_GOAL, TRANSITION_START, TRANSITION_THROUGH
 
-__all__ = ["RetryWatch", "LocalRetries", "RemoteRetries", "class_retries"]
+__all__ = ["RetryWatch", "LocalRetries", "RemoteRetries", "class_retries", "spec_retry_period"]
 
 _log = logging.getLogger("sugarcoat.launch.retry_wait")
+_DEFAULT_FALLBACK_RATE = 10.0  # BaseComponentConfig's
 # the transitional state of a transition, and where a failure of it lands
 _THROUGH = {t: (TRANSITION_THROUGH[t], TRANSITION_START[t]) for t in ("configure", "activate")}
 
@@ -43,6 +47,10 @@ class RetryWatch:
     def attempts(self, name: str, label: str) -> int:
         """Failed attempts of ``label`` seen so far (for the error message)."""
         return 0
+
+    def budget(self, name: str) -> float:
+        """Seconds the component's retries are spread over (retries × retry period)."""
+        return 0.0
 
 
 class LocalRetries(RetryWatch):
@@ -69,6 +77,35 @@ class LocalRetries(RetryWatch):
         retry = self._retry(name)
         return retry.failures(label) if retry is not None else 0
 
+    def budget(self, name: str) -> float:
+        node = self._node_of(name)
+        retries = int(getattr(node, "transition_retries", 0) or 0)
+        config = getattr(node, "config", None)
+        return retries * _period(getattr(config, "fallback_rate", None))
+
+
+def _period(rate: object) -> float:
+    """Seconds between two retries at ``rate`` Hz (the component's fallback_rate)."""
+    try:
+        return 1.0 / max(float(rate), MIN_RATE_HZ)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return 1.0 / _DEFAULT_FALLBACK_RATE
+
+
+def spec_retry_period(spec: Any) -> float:
+    """The retry period of a described component: its config's ``fallback_rate``, else
+    its config class's default (resolved in the launcher, on a failure only)."""
+    rate = (spec.config or {}).get("fallback_rate")
+    if rate is None:
+        from sugarcoat.launch.description import resolve_class
+
+        try:
+            config_class = resolve_class(spec.component_type).config_class()
+            rate = attrs.fields_dict(config_class)["fallback_rate"].default
+        except Exception as exc:  # noqa: BLE001 - the default rate then
+            _log.debug("fallback_rate of %s unknown: %s", spec.name, exc)
+    return _period(rate)
+
 
 def class_retries(component_type: str) -> int:
     """``transition_retries`` of the class named ``component_type`` (0 if it cannot tell)."""
@@ -92,10 +129,13 @@ class RemoteRetries(RetryWatch):
         driver: the :class:`~sugarcoat.launch.lifecycle_driver.RemoteDriver`; a listener is
             added to it (state changes from ``<node>/transition_event``).
         limit_of: the retry count of a component (called once, on its first failure).
+        period_of: seconds between two of its retries (called on its first failure).
     """
 
-    def __init__(self, driver: Any, limit_of: Callable[[str], int]) -> None:
+    def __init__(self, driver: Any, limit_of: Callable[[str], int],
+                 period_of: Callable[[str], float] | None = None) -> None:
         self._limit_of = limit_of
+        self._period_of = period_of
         self._limits: dict[str, int] = {}
         self._last: dict[str, str] = {}
         self._failed: dict[tuple[str, str], int] = {}
@@ -121,6 +161,12 @@ class RemoteRetries(RetryWatch):
     def attempts(self, name: str, label: str) -> int:
         with self._lock:
             return self._failed.get((name, label), 0)
+
+    def budget(self, name: str) -> float:
+        limit = self._limit(name)
+        if limit <= 0 or self._period_of is None:
+            return 0.0
+        return limit * self._period_of(name)
 
     def outcome(self, name: str, label: str) -> str | None:
         if label not in _THROUGH:

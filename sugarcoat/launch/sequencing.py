@@ -25,6 +25,7 @@ from sugarcoat.errors import ActivationTimeoutError, LaunchError
 from sugarcoat.launch.lifecycle_driver import LifecycleDriver
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.retry_wait import RetryWatch
+from sugarcoat.limits import MAX_WAIT_S
 from sugarcoat.protocol.lifecycle import TRANSIENT_STATES
 
 __all__ = ["bring_up", "take_down", "shut_down"]
@@ -55,7 +56,9 @@ def bring_up(
         on_active: called with each component's name once it is ACTIVE.
         retries: after a failed configure/activate, whether the component retries it by
             itself (:mod:`sugarcoat.launch.retry_wait`): the bring-up then waits for the
-            outcome (within ``timeout``) instead of failing at once.
+            outcome instead of failing at once, the deadline moved to the component's retry
+            schedule (retries × 1/fallback_rate) plus ``timeout`` from then, at most
+            :data:`sugarcoat.limits.MAX_WAIT_S`.
 
     Returns:
         ``{name: monotonic time it reached its target state}``.
@@ -112,7 +115,10 @@ def bring_up(
             if ok:
                 reached_goal(name, label)
             elif retries is not None and retries.outcome(name, label) == "retrying":
-                retrying[name] = label  # it tries again by itself: wait for the outcome
+                retrying[name] = label  # it tries again by itself: wait for the outcome,
+                # over its retry schedule plus one more timeout (bounded by limits.py)
+                extra = min(MAX_WAIT_S, retries.budget(name) + timeout)
+                deadline = max(deadline, time.monotonic() + extra)
             else:
                 raise _failed(name, label, driver, retries)
         for name, label in list(retrying.items()):

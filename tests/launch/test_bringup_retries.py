@@ -78,3 +78,18 @@ def test_a_node_without_retries_still_fails_fast(monkeypatch) -> None:
     with pytest.raises(LaunchError, match="'retry_none' failed to configure \\(state"):
         la.start()
     assert time.monotonic() - began < 20.0 and comp.tries["configure"] == 1
+
+
+def test_a_retry_later_than_the_activation_timeout_is_waited_out(monkeypatch) -> None:
+    """The deadline moves to the retry schedule: one retry every 1/0.4 = 2.5 s, longer than
+    the 1.5 s activation timeout, still brings the component up."""
+    comp = FailsFirst("retry_slow", config=FailsConfig(fallback_rate=0.4, fail_configure=1))
+    la = Launcher(activation_timeout=1.5)
+    la.add_pkg([comp])
+    began = time.monotonic()
+    try:
+        la.start()  # before: ActivationTimeoutError after 1.5 s
+        assert time.monotonic() - began >= 2.0 and comp.tries["configure"] == 2
+        assert la.status()["retry_slow"].lifecycle_state == "active"
+    finally:
+        la.stop()

@@ -51,3 +51,20 @@ def test_no_retries_is_none_and_the_limit_is_asked_once() -> None:
 def test_class_retries_of_an_unknown_class_is_zero() -> None:
     assert class_retries("no_such_module_xyz:Thing") == 0
     assert class_retries("tests.upstream.comps:FailsFirst") == 3
+
+
+def test_budget_is_retries_times_the_retry_period() -> None:
+    from sugarcoat.launch.description import ComponentSpec
+    from sugarcoat.launch.retry_wait import spec_retry_period
+
+    driver = SimpleNamespace(listeners=[])
+    watch = RemoteRetries(driver, lambda n: 3, lambda n: 0.5)
+    assert watch.budget("a") == 1.5
+    assert RemoteRetries(driver, lambda n: 0, lambda n: 0.5).budget("a") == 0.0
+    spec = ComponentSpec(name="s", component_type="tests.upstream.comps:FailsFirst",
+                         config={"fallback_rate": 4.0})
+    assert spec_retry_period(spec) == 0.25
+    spec.config = {}  # the config class's default (BaseComponentConfig: 10 Hz)
+    assert spec_retry_period(spec) == 0.1
+    spec.component_type = "no_such_module_xyz:Thing"
+    assert spec_retry_period(spec) == 0.1
