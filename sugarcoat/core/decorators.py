@@ -109,7 +109,9 @@ def _state_of(node: Any) -> str:
     label = getattr(node, "lifecycle_state", None)
     if isinstance(label, str):
         return label
-    return str(node._state_machine.current_state[1])
+    from .rclpy_adapter import state_label
+
+    return state_label(node)
 
 
 def _decorate(

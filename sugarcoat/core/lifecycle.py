@@ -23,6 +23,7 @@ from sugarcoat.errors import ComponentError, ConfigError
 from sugarcoat.limits import MAX_WAIT_S, check_seconds
 from sugarcoat.protocol.lifecycle import TRANSITION_IDS, execute
 
+from . import rclpy_adapter
 from .parameters import nest_name
 
 __all__ = ["LifecycleActions"]
@@ -40,24 +41,24 @@ class LifecycleActions:
         self._transition_lock = threading.RLock()
         self._transitions = threading.Condition()  # an RLock: a signal handler may notify
         self._transition_count = 0
-        original = self._LifecycleNodeMixin__on_change_state
 
-        def safe_change_state(req: Any, resp: Any) -> Any:
-            with self._transition_lock:
-                try:
-                    resp = original(req, resp)
-                except Exception as exc:  # noqa: BLE001 - RCLError for an invalid transition
-                    self.get_logger().warning(
-                        f"refused transition {req.transition.id} "
-                        f"'{req.transition.label}' from {self.lifecycle_state}: {exc}"
-                    )
-                    resp.success = False
-            self._after_transition()
-            return resp
+        def safe(original: Any) -> Any:
+            def safe_change_state(req: Any, resp: Any) -> Any:
+                with self._transition_lock:
+                    try:
+                        resp = original(req, resp)
+                    except Exception as exc:  # noqa: BLE001 - RCLError: invalid transition
+                        self.get_logger().warning(
+                            f"refused transition {req.transition.id} "
+                            f"'{req.transition.label}' from {self.lifecycle_state}: {exc}"
+                        )
+                        resp.success = False
+                self._after_transition()
+                return resp
 
-        srv = getattr(self, "_service_change_state", None)
-        if srv is not None:
-            srv.callback = safe_change_state
+            return safe_change_state
+
+        rclpy_adapter.wrap_change_state_service(self, safe)
 
     def _after_transition(self: Any) -> None:
         transitions = getattr(self, "_transitions", None)
@@ -72,19 +73,19 @@ class LifecycleActions:
     @property
     def lifecycle_state(self: Any) -> str:
         """``unconfigured``, ``inactive``, ``active``, ``finalized`` (or a transition label)."""
-        return str(self._state_machine.current_state[1])
+        return rclpy_adapter.state_label(self)
 
     @property
     def lifecycle_state_id(self: Any) -> int:
         """The lifecycle_msgs State id of the current state."""
-        return int(self._state_machine.current_state[0])
+        return rclpy_adapter.current_state(self)[0]
 
     def _trigger(self: Any, transition: int | str) -> bool:
         """Run one transition by id or generic label; False (logged) if invalid or failing."""
         transition_id = TRANSITION_IDS[transition] if isinstance(transition, str) else transition
         with self._transition_lock:
             try:
-                ret = self._LifecycleNodeMixin__change_state(transition_id)
+                ret = rclpy_adapter.change_state(self, transition_id)
             except Exception as exc:  # noqa: BLE001 - invalid transition
                 self.get_logger().warning(
                     f"transition {transition_id} not possible from {self.lifecycle_state}: {exc}"

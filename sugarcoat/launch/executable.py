@@ -36,6 +36,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from sugarcoat.core.rclpy_adapter import state_label_or
+
 __all__ = ["main", "set_parent_death_signal", "load_description_text"]
 
 PR_SET_PDEATHSIG = 1
@@ -76,13 +78,7 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
 
 
 def _lifecycle_label(node: Any) -> str:
-    sm = getattr(node, "_state_machine", None)
-    if sm is None:
-        return "active"
-    try:
-        return str(sm.current_state[1])
-    except Exception:  # destroyed
-        return "finalized"
+    return state_label_or(node, not_lifecycle="active", destroyed="finalized")
 
 
 def _autostart(node: Any, target: str, stop: threading.Event) -> bool:

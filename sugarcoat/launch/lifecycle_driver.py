@@ -24,6 +24,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
+from sugarcoat.core.rclpy_adapter import state_label_or
 from sugarcoat.errors import LifecycleError
 from sugarcoat.protocol.lifecycle import (
     SHUTDOWN_FROM,
@@ -90,10 +91,7 @@ class LocalDriver(LifecycleDriver):
         node = self._nodes.get(name)
         if node is None:
             return "unknown"
-        try:
-            return str(node._state_machine.current_state[1])
-        except Exception:  # destroyed node
-            return "finalized"
+        return state_label_or(node, not_lifecycle="finalized", destroyed="finalized")
 
     def transition_now(self, name: str, label: str) -> bool:
         """Run the transition in the calling thread; True on success."""

@@ -45,7 +45,9 @@ class Lc(LifecycleNode):
 
 
 def lc_state(node: LifecycleNode) -> int:
-    return node._state_machine.current_state[0]
+    from sugarcoat.core.rclpy_adapter import current_state
+
+    return current_state(node)[0]
 
 
 def serve_execute(node, replies):

@@ -23,6 +23,8 @@ from typing import Any
 
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
+from sugarcoat.core.rclpy_adapter import state_label
+
 __all__ = ["TestNode"]
 
 _IDS = {"unconfigured": 1, "inactive": 2, "active": 3, "finalized": 4}
@@ -57,7 +59,7 @@ class TestNode(LifecycleNode):
     def _beat(self) -> None:
         msg = self._status_cls()
         msg.status = 0
-        msg.lifecycle_state = _IDS.get(self._state_machine.current_state[1], 0)
+        msg.lifecycle_state = _IDS.get(state_label(self), 0)
         self._status_pub.publish(msg)
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
