@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rclpy.lifecycle import TransitionCallbackReturn
 
@@ -26,17 +26,39 @@ from sugarcoat.protocol.lifecycle import TRANSITION_IDS, execute
 from . import rclpy_adapter
 from .parameters import nest_name
 
+if TYPE_CHECKING:
+    from sugarcoat.config import BaseComponentConfig
+
+    from .io_wiring import IOWiring
+    from .parameters import ParameterBridge
+    from .status import StatusPublisher
+
 __all__ = ["LifecycleActions"]
 
 
 class LifecycleActions:
-    """Mixin: safe lifecycle transitions and the start/stop/restart actions."""
+    """Mixin: safe lifecycle transitions and the start/stop/restart actions.
 
+    Its host is a :class:`~sugarcoat.core.component.BaseComponent`; what it uses of it is
+    declared below (typed), nothing else.
+    """
+
+    # set by _install_safe_change_state (when the rclpy node exists)
     _transition_lock: threading.RLock
-    _transitions: threading.Condition
-    _transition_count: int
+    _transitions: threading.Condition | None = None
+    _transition_count: int = 0
+    # the host's: its config, its collaborators, the rclpy node's API
+    config: BaseComponentConfig
+    _params: ParameterBridge
+    _wiring: IOWiring
+    _status_pub: StatusPublisher | None = None
+    get_logger: Callable[[], Any]
+    get_name: Callable[[], str]
 
-    def _install_safe_change_state(self: Any) -> None:
+    def _on_config_changed(self, names: list[str]) -> None:
+        """The host reacts to changed config fields (BaseComponent overrides it)."""
+
+    def _install_safe_change_state(self) -> None:
         """Wrap the change_state service callback so a bad request is answered, not raised."""
         self._transition_lock = threading.RLock()
         self._transitions = threading.Condition()  # an RLock: a signal handler may notify
@@ -60,27 +82,27 @@ class LifecycleActions:
 
         rclpy_adapter.wrap_change_state_service(self, safe)
 
-    def _after_transition(self: Any) -> None:
-        transitions = getattr(self, "_transitions", None)
+    def _after_transition(self) -> None:
+        transitions = self._transitions
         if transitions is not None:
             with transitions:
                 self._transition_count += 1
                 transitions.notify_all()
-        status_pub = getattr(self, "_status_pub", None)
+        status_pub = self._status_pub
         if status_pub is not None:
             status_pub.publish()
 
     @property
-    def lifecycle_state(self: Any) -> str:
+    def lifecycle_state(self) -> str:
         """``unconfigured``, ``inactive``, ``active``, ``finalized`` (or a transition label)."""
         return rclpy_adapter.state_label(self)
 
     @property
-    def lifecycle_state_id(self: Any) -> int:
+    def lifecycle_state_id(self) -> int:
         """The lifecycle_msgs State id of the current state."""
         return rclpy_adapter.current_state(self)[0]
 
-    def _trigger(self: Any, transition: int | str) -> bool:
+    def _trigger(self, transition: int | str) -> bool:
         """Run one transition by id or generic label; False (logged) if invalid or failing."""
         transition_id = TRANSITION_IDS[transition] if isinstance(transition, str) else transition
         with self._transition_lock:
@@ -95,31 +117,31 @@ class LifecycleActions:
         return ret == TransitionCallbackReturn.SUCCESS
 
     # rclpy's trigger_* keep their behaviour (raise on an invalid transition) and publish.
-    def trigger_configure(self: Any) -> Any:
+    def trigger_configure(self) -> Any:
         with self._transition_lock:
             ret = super().trigger_configure()  # type: ignore[misc]
         self._after_transition()
         return ret
 
-    def trigger_activate(self: Any) -> Any:
+    def trigger_activate(self) -> Any:
         with self._transition_lock:
             ret = super().trigger_activate()  # type: ignore[misc]
         self._after_transition()
         return ret
 
-    def trigger_deactivate(self: Any) -> Any:
+    def trigger_deactivate(self) -> Any:
         with self._transition_lock:
             ret = super().trigger_deactivate()  # type: ignore[misc]
         self._after_transition()
         return ret
 
-    def trigger_cleanup(self: Any) -> Any:
+    def trigger_cleanup(self) -> Any:
         with self._transition_lock:
             ret = super().trigger_cleanup()  # type: ignore[misc]
         self._after_transition()
         return ret
 
-    def trigger_shutdown(self: Any) -> Any:
+    def trigger_shutdown(self) -> Any:
         with self._transition_lock:
             ret = super().trigger_shutdown()  # type: ignore[misc]
         self._after_transition()
@@ -127,29 +149,29 @@ class LifecycleActions:
 
     # --- built-in actions ----------------------------------------------------------------
     @component_action
-    def start(self: Any) -> bool:
+    def start(self) -> bool:
         """Bring the component to ACTIVE (configuring it first if needed)."""
         with self._transition_lock:
             return execute("start", lambda: self.lifecycle_state, self._trigger)
 
     @component_action
-    def stop(self: Any) -> bool:
+    def stop(self) -> bool:
         """Bring an ACTIVE component to INACTIVE (True if it is not active already)."""
         with self._transition_lock:
             return execute("stop", lambda: self.lifecycle_state, self._trigger)
 
-    def interrupt_waits(self: Any) -> None:
+    def interrupt_waits(self) -> None:
         """End a :meth:`restart` wait now (it then does not activate): used at shutdown."""
-        transitions = getattr(self, "_transitions", None)
+        transitions = self._transitions
         if transitions is not None:
             with transitions:
                 self._transition_count += 1
                 transitions.notify_all()
 
-    def _restart_wait(self: Any, wait: float, seen: int) -> bool:
+    def _restart_wait(self, wait: float, seen: int) -> bool:
         """Wait ``wait`` s, still beating (the wait may run in the executor's only thread);
         True when another transition or :meth:`interrupt_waits` ended it."""
-        rate = float(getattr(getattr(self, "config", None), "heartbeat_rate", 4.0) or 4.0)
+        rate = float(self.config.heartbeat_rate or 4.0)
         beat = min(max(1.0 / rate, 0.01), 1.0)
         end = time.monotonic() + wait
         while True:
@@ -160,7 +182,7 @@ class LifecycleActions:
                 if self._transitions.wait_for(lambda: self._transition_count != seen,
                                               min(beat, left)):
                     return True
-            status_pub = getattr(self, "_status_pub", None)
+            status_pub = self._status_pub
             if status_pub is not None:
                 try:
                     status_pub.publish()
@@ -168,7 +190,7 @@ class LifecycleActions:
                     pass
 
     @component_action
-    def restart(self: Any, wait_time: float | None = None) -> bool:
+    def restart(self, wait_time: float | None = None) -> bool:
         """Deactivate, wait ``wait_time`` seconds if given, then activate again.
 
         ``wait_time`` is checked first (0..``limits.MAX_WAIT_S``, not NaN): a refused value
@@ -195,7 +217,7 @@ class LifecycleActions:
 
     @component_action
     def reconfigure(
-        self: Any, new_config: Mapping[str, Any] | BaseAttrs | str, keep_alive: bool = False
+        self, new_config: Mapping[str, Any] | BaseAttrs | str, keep_alive: bool = False
     ) -> bool:
         """Replace the config (dict: merged over the current one; str: a config file path).
 
@@ -230,17 +252,17 @@ class LifecycleActions:
         self._on_config_changed(changed)
         return self.start() if restart else True
 
-    def reconfigure_from_file(self: Any, path: str | Path, keep_alive: bool = False) -> bool:
+    def reconfigure_from_file(self, path: str | Path, keep_alive: bool = False) -> bool:
         """Reconfigure from a YAML/TOML/JSON file (``/**`` + the section of this node)."""
         return self.reconfigure(str(path), keep_alive=keep_alive)
 
     @component_action
-    def set_param(self: Any, name: str, value: Any, keep_alive: bool = True) -> bool:
+    def set_param(self, name: str, value: Any, keep_alive: bool = True) -> bool:
         """Set one config field (dotted name for nested configs), validated."""
         return self.set_params([name], [value], keep_alive=keep_alive)
 
     @component_action
-    def set_params(self: Any, names: list[str], values: list[Any], keep_alive: bool = True) -> bool:
+    def set_params(self, names: list[str], values: list[Any], keep_alive: bool = True) -> bool:
         """Set several config fields at once (all or nothing), validated.
 
         Returns False (and logs the reason) when a value or name is refused; fields that are
@@ -269,7 +291,7 @@ class LifecycleActions:
 
     # --- topics --------------------------------------------------------------------------
     def replace_topic(
-        self: Any,
+        self,
         direction: str,
         old_name: str,
         new_name: str,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 from typing import Any
 
+from sugarcoat.launch.backend import LauncherBackend
 from sugarcoat.launch.description import ComponentSpec
 
 __all__ = ["ControlServing"]
@@ -15,6 +16,16 @@ _log = logging.getLogger("sugarcoat.launch")
 class ControlServing:
     """Claims the run lock of this system part and serves the control plane."""
 
+    # the Launcher's state this part uses
+    name: str
+    host: str
+    _components: list[Any]
+    _control: Any
+    _control_enabled: bool
+    _exclusive: bool
+    _multiprocessing: bool | None
+    _run_lock: Any
+
     def _claim_system(self) -> None:
         """Take this system part's run lock (see :mod:`sugarcoat.control.lock`)."""
         if self._control_enabled and self._run_lock is None:
@@ -22,7 +33,7 @@ class ControlServing:
 
             self._run_lock = claim(self.name, self.host, self._exclusive)
 
-    def _start_control(self, backend: Any) -> None:
+    def _start_control(self, backend: LauncherBackend) -> None:
         """Serve the control plane (only when this launcher holds the system's lock)."""
         if self._run_lock is not None:
             from sugarcoat.control.server import ControlServer

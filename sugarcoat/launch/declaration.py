@@ -7,10 +7,13 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sugarcoat.errors import LaunchError
 from sugarcoat.launch.description import ComponentSpec
+
+if TYPE_CHECKING:
+    from sugarcoat.launch.backend import LauncherBackend
 from sugarcoat.launch.upstream_api import check_package_args
 
 __all__ = ["PackageDeclaration"]
@@ -40,6 +43,16 @@ def _set_log_level(components: Sequence[Any], level: str) -> None:
 
 class PackageDeclaration:
     """``add_pkg`` / ``on`` / ``on_giveup`` of the Launcher (its declaration state)."""
+
+    # the Launcher's state this part fills
+    _backend: LauncherBackend | None
+    _components: list[Any]
+    _depends_on: dict[str, list[str]]
+    _events_actions: dict[Any, list[Any]]
+    _giveup_hooks: list[Callable[[str], Any]]
+    _multiprocessing: bool | None
+    _rclpy_levels: Any
+    _to_activate: list[str]
 
     def add_pkg(
         self,

@@ -3,7 +3,12 @@
 from __future__ import annotations
 
 import logging
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from sugarcoat.launch.backend import LauncherBackend
+    from sugarcoat.launch.ordering import DependencyGraph
 
 from sugarcoat.launch.declaration import _name_of
 from sugarcoat.launch.description import ComponentSpec
@@ -15,6 +20,14 @@ _log = logging.getLogger("sugarcoat.launch")
 
 class GiveupActions:
     """Runs the ``on_giveup`` system actions and hooks of a component that gave up."""
+
+    # the Launcher's state this part uses
+    _backend: LauncherBackend | None
+    _components: list[Any]
+    _context_for_actions: Any
+    _giveup_hooks: list[Callable[[str], Any]]
+    _graph: DependencyGraph | None
+    _queue: Any
 
     def _giveup_fallback(self, name: str) -> Any:
         comp = next((c for c in self._components if _name_of(c) == name), None)

@@ -23,6 +23,7 @@ from collections.abc import Callable
 from typing import Any
 
 from sugarcoat.errors import LaunchError
+from sugarcoat.launch.backend import LauncherBackend
 from sugarcoat.launch.control_serving import ControlServing
 from sugarcoat.launch.declaration import PackageDeclaration, _name_of
 from sugarcoat.launch.description import ComponentSpec, describe_component
@@ -120,7 +121,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         self._multiprocessing: bool | None = None
         #: processes mode: ``{id(live component object): its fqn}`` (described, destroyed)
         self._described: dict[int, str] = {}
-        self._backend: Any = None
+        self._backend: LauncherBackend | None = None
         self._graph: DependencyGraph | None = None
         self._monitor: Any = None
         self._queue: Any = None
@@ -192,7 +193,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             self._teardown()
             raise
 
-    def _make_backend(self) -> Any:
+    def _make_backend(self) -> LauncherBackend:
         if self._multiprocessing:
             from sugarcoat.launch.processes_backend import ProcessesBackend
 
@@ -236,7 +237,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             raise
         return backend
 
-    def _make_monitor(self, backend: Any, names: list[str]) -> Any:
+    def _make_monitor(self, backend: LauncherBackend, names: list[str]) -> Any:
         from sugarcoat.core.monitor import Monitor
 
         extra: dict[str, Any] = {"namespace": self.namespace} if self.namespace else {}
@@ -315,7 +316,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             unclean = self._teardown()
             backend = self._backend
             status = backend.status() if backend is not None else {}
-            gave_up = list(getattr(backend, "gave_up", []))
+            gave_up = list(backend.gave_up) if backend is not None else []
             reason = "escalated" if self._escalated.is_set() else (
                 "signal" if self._stop_signal is not None else "stopped")
             self._result = LaunchResult(
@@ -438,6 +439,6 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         return self._control
 
     @property
-    def backend(self) -> Any:
+    def backend(self) -> LauncherBackend | None:
         """The running backend (threads or processes)."""
         return self._backend

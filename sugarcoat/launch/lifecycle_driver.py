@@ -22,7 +22,7 @@ import time
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 from sugarcoat.core.rclpy_adapter import state_label_or
 from sugarcoat.errors import LifecycleError
@@ -42,19 +42,35 @@ __all__ = [
     "Heartbeat",
 ]
 
-class LifecycleDriver:
-    """Common interface of the drivers."""
+
+class LifecycleDriver(Protocol):
+    """What bring-up and shutdown (:mod:`sugarcoat.launch.sequencing`) and the backends
+    use of a driver: :class:`LocalDriver` (threads mode) and :class:`RemoteDriver`
+    (processes mode) implement it."""
 
     def transition(self, name: str, label: str, timeout: float = 5.0) -> Future[bool]:
         """Request ``label`` (configure|activate|deactivate|cleanup|shutdown) on ``name``."""
-        raise NotImplementedError
+        ...
+
+    def transition_now(self, name: str, label: str, timeout: float = 5.0) -> bool:
+        """Run the transition in the calling thread; True on success."""
+        ...
 
     def state(self, name: str) -> str:
         """Last known lifecycle state label of ``name``."""
-        raise NotImplementedError
+        ...
+
+    def get_state_now(self, name: str, timeout: float = 1.0) -> str | None:
+        """The state as the component answers it now (None: no answer in time)."""
+        ...
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future[Any]:
+        """Run ``fn(*args)`` on the driver's worker pool."""
+        ...
 
     def close(self) -> None:
         """Release threads and ROS entities."""
+        ...
 
 
 def _check_label(label: str) -> None:
@@ -66,7 +82,7 @@ def _check_label(label: str) -> None:
         )
 
 
-class LocalDriver(LifecycleDriver):
+class LocalDriver:
     """Transitions on in-process ``LifecycleNode`` objects (threads mode).
 
     Args:
@@ -93,8 +109,9 @@ class LocalDriver(LifecycleDriver):
             return "unknown"
         return state_label_or(node, not_lifecycle="finalized", destroyed="finalized")
 
-    def transition_now(self, name: str, label: str) -> bool:
-        """Run the transition in the calling thread; True on success."""
+    def transition_now(self, name: str, label: str, timeout: float = 5.0) -> bool:
+        """Run the transition in the calling thread; True on success (``timeout`` is
+        unused: an in-process transition runs its callbacks to the end here)."""
         _check_label(label)
         node = self._nodes[name]
         lock = self._locks.setdefault(name, threading.Lock())
@@ -119,6 +136,14 @@ class LocalDriver(LifecycleDriver):
         _check_label(label)
         return self._pool.submit(self.transition_now, name, label)
 
+    def get_state_now(self, name: str, timeout: float = 1.0) -> str | None:
+        """The node's state (in-process: always known at once)."""
+        return self.state(name)
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future[Any]:
+        """Run ``fn(*args)`` on the driver's worker pool."""
+        return self._pool.submit(fn, *args)
+
     def close(self) -> None:
         self._pool.shutdown(wait=False, cancel_futures=True)
 
@@ -133,7 +158,7 @@ class Heartbeat:
     count: int = 0
 
 
-class RemoteDriver(LifecycleDriver):
+class RemoteDriver:
     """Transitions over ``<node>/change_state`` from a node spun elsewhere (processes mode).
 
     Args:

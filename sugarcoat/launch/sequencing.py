@@ -200,18 +200,15 @@ def _timeout_error(
     )
 
 
-def take_down(driver: Any, name: str, timeout: float) -> bool:
-    """Deactivate → cleanup → shutdown one component, from whatever state it is in.
-
-    ``driver`` is a :class:`LocalDriver` or :class:`RemoteDriver` (``transition_now``).
-    """
+def take_down(driver: LifecycleDriver, name: str, timeout: float) -> bool:
+    """Deactivate → cleanup → shutdown one component, from whatever state it is in."""
     deadline = time.monotonic() + timeout
-    getter = getattr(driver, "get_state_now", None)
+    getter = driver.get_state_now
     state = driver.state(name)
     if state in _TRANSITION_STATES:
         _log.warning("%s is stuck in %s: it cannot be shut down in order", name, state)
         return False  # stuck inside a callback: it cannot answer; the caller escalates
-    if getter is not None and state not in ("active", "inactive", "unconfigured", "finalized"):
+    if state not in ("active", "inactive", "unconfigured", "finalized"):
         state = getter(name, min(1.0, timeout)) or getter(name, min(1.0, timeout))
     if state is None:
         _log.warning("%s does not answer get_state: it cannot be shut down in order", name)
@@ -227,8 +224,7 @@ def take_down(driver: Any, name: str, timeout: float) -> bool:
         remaining = deadline - time.monotonic()
         if remaining <= 0:
             return False
-        ok = driver.transition_now(name, label, remaining) if getter else (
-            driver.transition_now(name, label))
+        ok = driver.transition_now(name, label, remaining)
         if not ok:
             _log.warning("%s: %s failed (state %s)", name, label, driver.state(name))
         return bool(ok)

@@ -6,7 +6,11 @@ import logging
 import os
 import signal
 import threading
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from sugarcoat.launch.backend import LauncherBackend
 
 __all__ = ["SignalHandling"]
 
@@ -16,6 +20,12 @@ _log = logging.getLogger("sugarcoat.launch")
 class SignalHandling:
     """First signal: orderly shutdown; second: kill every component; third: exit."""
 
+    # the Launcher's state this part uses
+    _backend: LauncherBackend | None
+    _stop_requested: threading.Event
+    _escalated: threading.Event
+    request_shutdown: Callable[..., None]
+
     def _on_signal(self, signum: int, _frame: Any) -> None:
         if not self._stop_requested.is_set():
             _log.info("signal %d: shutting down (again to force)", signum)
@@ -24,9 +34,8 @@ class SignalHandling:
         if not self._escalated.is_set():
             _log.warning("signal %d again: killing every component", signum)
             self._escalated.set()
-            kill = getattr(self._backend, "kill_now", None)
-            if kill is not None:
-                kill()
+            if self._backend is not None:
+                self._backend.kill_now()
             return
         os._exit(130)
 

@@ -87,6 +87,8 @@ class ThreadsBackend:
         self.driver = LocalDriver(workers=4)
         self.pool = ExecutorPool(executor, context=context, on_error=self._on_error)
         self.extra_nodes: list[Any] = []
+        self.node: Any = None  # no launcher node of its own
+        self.gave_up: list[str] = []  # in-process components never give up
         self._closed = False
         self._stopping = threading.Event()
 
@@ -154,7 +156,7 @@ class ThreadsBackend:
         if escalated is None or not escalated.is_set():
             unclean = shut_down(
                 graph,
-                lambda n: self.driver._pool.submit(take_down, self.driver, n, grace),
+                lambda n: self.driver.submit(take_down, self.driver, n, grace),
                 grace,
                 escalated=escalated,
             )
@@ -214,7 +216,7 @@ class ThreadsBackend:
                 lambda step: self.driver.transition_now(name, step),
                 lambda: wait_time > 0 and self._stopping.wait(wait_time))
 
-        return self.driver._pool.submit(run)
+        return self.driver.submit(run)
 
     # --- status ---------------------------------------------------------------------------
     def status(self) -> dict[str, ComponentInfo]:
