@@ -9,11 +9,23 @@ argument's type or choices.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from typing import Any
+from typing import Annotated, Any
 
+import typer
 from sugarcoat.cli._output import EXIT_OK, EXIT_USAGE, console, exit_with, fail
 
-__all__ = ["split_items", "parse_items", "validate_with_args", "show_args"]
+__all__ = ["AssignmentsArg", "FileArg", "OutputOpt", "split_items", "parse_items",
+           "validate_with_args", "valid_or_exit", "show_args"]
+
+FileArg = Annotated[str, typer.Argument(help="a system file", metavar="FILE",
+                                        show_default=False)]
+"""The system file argument of the verbs that read one."""
+AssignmentsArg = Annotated[list[str] | None, typer.Argument(
+    help="arguments of the file", metavar="[NAME:=VALUE]...", show_default=False)]
+"""The ``NAME:=VALUE`` items after the file."""
+OutputOpt = Annotated[str | None, typer.Option("--output", "-o",
+                                               help="write here instead of stdout")]
+"""``--output/-o FILE`` (default: stdout)."""
 
 
 def split_items(items: Iterable[str]) -> tuple[list[str], list[str]]:
@@ -33,6 +45,20 @@ def parse_items(assignments: Iterable[str]) -> dict[str, str]:
         return parse_assignments(assignments)
     except ArgUsageError as exc:
         fail(exc.message, exc.hint, code=EXIT_USAGE)
+
+
+def valid_or_exit(file: str, assignments: Iterable[str] | None, refused: str) -> Any:
+    """Validate ``file`` with its ``NAME:=VALUE`` items; an invalid file prints its
+    diagnostics and exits 1 (``{file} is invalid: {refused}``), usage errors exit 2."""
+    import sys
+
+    from sugarcoat.cli._output import EXIT_INVALID, OutputFormat, print_diagnostics
+
+    result = validate_with_args(file, parse_items(assignments or []))
+    if result.model is None:
+        print_diagnostics(result.diagnostics, OutputFormat.text, sys.stderr)
+        fail(f"{file} is invalid: {refused}", code=EXIT_INVALID)
+    return result
 
 
 def validate_with_args(file: str, args: Mapping[str, str]) -> Any:

@@ -14,8 +14,8 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from sugarcoat.cli._args import AssignmentsArg, FileArg, OutputOpt
 from sugarcoat.cli._output import (
-    EXIT_INVALID,
     EXIT_OK,
     OutputFormat,
     exit_with,
@@ -36,24 +36,19 @@ class ConfigFormat(enum.StrEnum):
 
 
 def config(
-    file: Annotated[str, typer.Argument(help="a system file", metavar="FILE", show_default=False)],
-    assignments: Annotated[list[str] | None, typer.Argument(
-        help="arguments of the file", metavar="[NAME:=VALUE]...", show_default=False)] = None,
+    file: FileArg,
+    assignments: AssignmentsArg = None,
     fmt: Annotated[ConfigFormat, typer.Option(
         "--format", "-f", help="yaml, toml or json")] = ConfigFormat.yaml,
-    output: Annotated[str | None, typer.Option(
-        "--output", "-o", help="write here instead of stdout")] = None,
+    output: OutputOpt = None,
 ) -> None:
     """Print the fully expanded system (includes merged, substitutions done)."""
-    from sugarcoat.cli._args import parse_items, validate_with_args
+    from sugarcoat.cli._args import valid_or_exit
 
     from sugarcoat.errors import SugarcoatError
     from sugarcoat.system.expanded import dump, expanded_data
 
-    result = validate_with_args(file, parse_items(assignments or []))
-    if result.model is None:
-        print_diagnostics(result.diagnostics, OutputFormat.text, sys.stderr)
-        fail(f"{file} is invalid: nothing printed", code=EXIT_INVALID)
+    result = valid_or_exit(file, assignments, "nothing printed")
     if result.diagnostics:
         print_diagnostics(result.diagnostics, OutputFormat.text, sys.stderr)
     data = expanded_data(result.expansion.doc.data, Path(file).resolve().parent)

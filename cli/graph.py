@@ -7,16 +7,13 @@ diagnostics and exits 1; an unreadable one exits 2.
 from __future__ import annotations
 
 import enum
-import sys
 from typing import Annotated
 
 import typer
+from sugarcoat.cli._args import AssignmentsArg, FileArg, OutputOpt
 from sugarcoat.cli._output import (
-    EXIT_INVALID,
-    OutputFormat,
     exit_with,
     fail,
-    print_diagnostics,
     write_output,
 )
 
@@ -33,23 +30,18 @@ class GraphFormat(enum.StrEnum):
 
 
 def graph(
-    file: Annotated[str, typer.Argument(help="a system file", metavar="FILE", show_default=False)],
-    assignments: Annotated[list[str] | None, typer.Argument(
-        help="arguments of the file", metavar="[NAME:=VALUE]...", show_default=False)] = None,
-    output: Annotated[str | None, typer.Option("--output", "-o",
-                                               help="write here instead of stdout")] = None,
+    file: FileArg,
+    assignments: AssignmentsArg = None,
+    output: OutputOpt = None,
     fmt: Annotated[GraphFormat, typer.Option("--format", "-f",
                                              help="dot, mermaid, svg or png")] = GraphFormat.dot,
 ) -> None:
     """Draw the system: components, topics, events, depends_on."""
-    from sugarcoat.cli._args import parse_items, validate_with_args
+    from sugarcoat.cli._args import valid_or_exit
 
     from sugarcoat.system.graph import GraphError, render_graph, to_dot, to_mermaid
 
-    result = validate_with_args(file, parse_items(assignments or []))
-    if result.model is None:
-        print_diagnostics(result.diagnostics, OutputFormat.text, sys.stderr)
-        fail(f"{file} is invalid: no graph drawn", code=EXIT_INVALID)
+    result = valid_or_exit(file, assignments, "no graph drawn")
     if fmt is GraphFormat.mermaid:
         write_output(to_mermaid(result.model), output)
     elif fmt is GraphFormat.dot:

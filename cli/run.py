@@ -24,6 +24,7 @@ import time
 from typing import Annotated, Any
 
 import typer
+from sugarcoat.cli._args import AssignmentsArg
 from sugarcoat.cli._output import (
     EXIT_INVALID,
     EXIT_OK,
@@ -291,8 +292,7 @@ def _outcomes(rec: dict[str, Any]) -> str:
 def run(
     file: Annotated[str, typer.Argument(help="the system file (.yaml, .yml, .toml)",
                                         metavar="FILE", show_default=False)],
-    assignments: Annotated[list[str] | None, typer.Argument(
-        help="arguments of the file", metavar="[NAME:=VALUE]...", show_default=False)] = None,
+    assignments: AssignmentsArg = None,
     mode: Annotated[Mode | None, typer.Option(
         "--mode", help="threads | processes (default: the file's launch.mode)")] = None,
     only: Annotated[str | None, typer.Option(

@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-from typing import Annotated
-
 import typer
+from sugarcoat.cli._args import OutputOpt
 from sugarcoat.cli._output import exit_with, write_output
 
 __all__ = ["schema", "register"]
 
 
 def schema(
-    output: Annotated[str | None, typer.Option("--output", "-o",
-                                               help="write here instead of stdout")] = None,
+    output: OutputOpt = None,
 ) -> None:
     """Print the JSON Schema (draft 2020-12) of system files, for editors."""
     from sugarcoat.system.schema import schema_text

@@ -30,6 +30,7 @@ from sugarcoat.control.names import (
     state_topic,
     system_of_state_topic,
 )
+from sugarcoat.control.own_node import OwnNode
 from sugarcoat.control.records import firing_to_dict, state_to_dict
 from sugarcoat.errors import ControlError, NoSuchSystemError
 
@@ -59,43 +60,19 @@ class ControlClient:
     """A connection to the ROS domain's control planes (its own context and node)."""
 
     def __init__(self) -> None:
-        import rclpy
-        from rclpy.context import Context
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.node import Node
-        from rclpy.signals import SignalHandlerOptions
-
-        self._ctx = Context()
-        rclpy.init(context=self._ctx, signal_handler_options=SignalHandlerOptions.NO)
-        self.node = Node(f"_sugar_cli_{os.getpid()}", context=self._ctx)
-        self._executor = SingleThreadedExecutor(context=self._ctx)
-        self._executor.add_node(self.node)
+        self._own = OwnNode(f"_sugar_cli_{os.getpid()}", "sugar-client")
+        self.node = self._own.node
         self._running = True
-        self._thread = threading.Thread(target=self._spin, name="sugar-client", daemon=True)
-        self._thread.start()
         self._states: dict[str, dict[str, dict[str, Any]]] = {}
         self._subs: dict[str, Any] = {}
         self._cond = threading.Condition()
-
-    def _spin(self) -> None:
-        while self._running:
-            try:
-                self._executor.spin_once(timeout_sec=0.1)
-            except Exception:  # noqa: BLE001 - shutting down
-                if not self._running:
-                    return
 
     def close(self) -> None:
         """Stop spinning, destroy the node, shut the context down."""
         if not self._running:
             return
         self._running = False
-        self._thread.join(timeout=2.0)
-        try:
-            self._executor.shutdown(timeout_sec=1.0)
-            self.node.destroy_node()
-        finally:
-            self._ctx.try_shutdown()
+        self._own.close()
 
     def __enter__(self) -> ControlClient:
         return self

@@ -8,13 +8,13 @@ is stale. Every object is closed (``additionalProperties: false``).
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
 import attrs
 
 from sugarcoat.scenario import model
+from sugarcoat.system.schema import write_schema
 
 __all__ = ["DEFAULT_SCHEMA_PATH", "SCHEMA_ID", "main", "scenario_schema", "schema_text"]
 
@@ -58,12 +58,7 @@ def schema_text() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Write the schema to ``argv[0]`` (default :data:`DEFAULT_SCHEMA_PATH`)."""
-    args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0]) if args else DEFAULT_SCHEMA_PATH
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(schema_text(), encoding="utf-8")
-    print(f"wrote {out}")
-    return 0
+    return write_schema(schema_text(), DEFAULT_SCHEMA_PATH, argv)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,8 @@ import attrs
 from sugarcoat.system import model
 from sugarcoat.system.conditions import COMPARE_OPS, SET_OPS
 
-__all__ = ["SCHEMA_ID", "DEFAULT_SCHEMA_PATH", "system_schema", "schema_text", "main"]
+__all__ = ["SCHEMA_ID", "DEFAULT_SCHEMA_PATH", "system_schema", "schema_text", "main",
+           "write_schema"]
 
 SCHEMA_ID = "https://sugarcoat.dev/schemas/system.schema.json"
 DEFAULT_SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "system.schema.json"
@@ -192,14 +193,25 @@ def schema_text() -> str:
     return json.dumps(system_schema(), indent=2) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Write the schema to ``argv[0]`` (default :data:`DEFAULT_SCHEMA_PATH`)."""
+def write_schema(text: str, default: Path, argv: list[str] | None = None) -> int:
+    """A schema module's ``main``: write ``text`` to ``argv[0]`` (else ``default``).
+
+    Args:
+        text: the schema as committed (see :func:`schema_text`).
+        default: where it goes without an argument.
+        argv: the arguments (None: ``sys.argv[1:]``).
+    """
     args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0]) if args else DEFAULT_SCHEMA_PATH
+    out = Path(args[0]) if args else default
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(schema_text(), encoding="utf-8")
+    out.write_text(text, encoding="utf-8")
     print(f"wrote {out}")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Write the schema to ``argv[0]`` (default :data:`DEFAULT_SCHEMA_PATH`)."""
+    return write_schema(schema_text(), DEFAULT_SCHEMA_PATH, argv)
 
 
 if __name__ == "__main__":

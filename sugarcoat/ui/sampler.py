@@ -18,6 +18,7 @@ from collections import deque
 from collections.abc import Callable
 from typing import Any
 
+from sugarcoat.control.own_node import OwnNode
 from sugarcoat.limits import check_rate
 from sugarcoat.ui.images import compressed_image, grid_png, image_png
 
@@ -94,36 +95,16 @@ class TopicSampler:
 
     def __init__(self, rate: float = DEFAULT_RATE,
                  on_sample: Callable[[list[dict[str, Any]]], Any] | None = None) -> None:
-        import rclpy
-        from rclpy.context import Context
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.node import Node
-        from rclpy.signals import SignalHandlerOptions
-
         self.rate = check_rate(rate, what="topic sampling rate", maximum=MAX_RATE)
         self.on_sample = on_sample
-        self._ctx = Context()
-        rclpy.init(context=self._ctx, signal_handler_options=SignalHandlerOptions.NO)
-        self.node = Node(f"_sugar_ui_sampler_{id(self) & 0xFFFF:x}", context=self._ctx)
-        self._executor = SingleThreadedExecutor(context=self._ctx)
-        self._executor.add_node(self.node)
+        self._own = OwnNode(f"_sugar_ui_sampler_{id(self) & 0xFFFF:x}", "sugar-ui-topics")
+        self.node = self._own.node
         self._topics: dict[tuple[str, str], _Topic] = {}
         self._lock = threading.Lock()
         self._running = True
-        self._spin_thread = threading.Thread(target=self._spin, name="sugar-ui-topics",
-                                             daemon=True)
         self._sample_thread = threading.Thread(target=self._sample_loop,
                                                name="sugar-ui-sample", daemon=True)
-        self._spin_thread.start()
         self._sample_thread.start()
-
-    def _spin(self) -> None:
-        while self._running:
-            try:
-                self._executor.spin_once(timeout_sec=0.1)
-            except Exception:  # noqa: BLE001 - shutting down
-                if not self._running:
-                    return
 
     def follow(self, system: str, name: str, type_name: str) -> None:
         """Follow topic ``name`` of ``system`` (``type_name`` as in the system file).
@@ -215,10 +196,6 @@ class TopicSampler:
         if not self._running:
             return
         self._running = False
-        self._spin_thread.join(timeout=2.0)
+        self._own.stop_spinning()
         self._sample_thread.join(timeout=2.0)
-        try:
-            self._executor.shutdown(timeout_sec=1.0)
-            self.node.destroy_node()
-        finally:
-            self._ctx.try_shutdown()
+        self._own.close()

@@ -12,6 +12,7 @@ checks /proc: nothing may survive.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -21,6 +22,7 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -206,3 +208,20 @@ class SystemRun:
 
 def elapsed_since(t0: float) -> float:
     return time.monotonic() - t0
+
+
+@contextlib.contextmanager
+def observed_run(observer: Any, start: Callable[[], SystemRun]
+                 ) -> Iterator[tuple[SystemRun, Any]]:
+    """``(run, observer)`` for a ``with``: the Observer (made first, so that it hears the
+    start) and the run ``start()`` makes; both closed at the end, the run first."""
+    run = None
+    try:
+        run = start()
+        yield run, observer
+    finally:
+        try:
+            if run is not None:
+                run.close()
+        finally:
+            observer.close()

@@ -16,7 +16,7 @@ from typing import Any
 
 import pytest
 
-from tests.reliability.harness import SystemRun
+from tests.reliability.harness import SystemRun, observed_run
 from tests.reliability.observer import Observer
 from tests.reliability.procs import wait_until
 
@@ -32,20 +32,12 @@ def env() -> Any:
     obs = Observer(COMPONENTS, topics={STEPS: "std_msgs/msg/Float32",
                                        "/hostile/seen": "std_msgs/msg/String"},
                    name="hostile_observer")
-    run = None
-    try:
-        run = SystemRun("hostile.yaml", "threads", COMPONENTS)
+    with observed_run(obs, lambda: SystemRun("hostile.yaml", "threads", COMPONENTS)) as (run, _):
         t0 = time.monotonic() - 5.0
         for c in COMPONENTS:
             obs.wait_for(lambda c=c: any(s.lifecycle_state == ACTIVE for s in obs.status[c]
                                          if s.t >= t0), 20.0, f"{c} ACTIVE on its status")
         yield run, obs
-    finally:
-        try:
-            if run is not None:
-                run.close()
-        finally:
-            obs.close()
 
 
 def _count_steps(obs: Observer, seconds: float) -> int:

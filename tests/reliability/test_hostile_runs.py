@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.reliability.harness import SystemRun
+from tests.reliability.harness import SystemRun, observed_run
 from tests.reliability.observer import Observer
 from tests.reliability.procs import SYSTEMS, pid_alive
 
@@ -42,10 +42,8 @@ def test_children_do_not_import_from_the_current_directory(tmp_path: Path) -> No
 def test_two_sigints_end_a_long_restart_wait() -> None:
     """threads mode: stepper is inside ``restart(wait_time=3000)``; two SIGINTs end
     ``sugar run`` within a few seconds."""
-    obs = Observer(COMPONENTS, name="hostile_sigint_observer")
-    run = None
-    try:
-        run = SystemRun("hostile.yaml", "threads", COMPONENTS)
+    with observed_run(Observer(COMPONENTS, name="hostile_sigint_observer"),
+                      lambda: SystemRun("hostile.yaml", "threads", COMPONENTS)) as (run, obs):
         t0 = time.monotonic()
         resp = obs.execute_method("stepper", "restart", {"wait_time": 3000.0}, timeout=1.0,
                                   discovery_timeout=15.0)
@@ -67,12 +65,6 @@ def test_two_sigints_end_a_long_restart_wait() -> None:
         assert took < 8.0, took
         assert "Traceback" not in run.final_output(), run.output()[-3000:]
         assert not pid_alive(run.proc.pid)
-    finally:
-        try:
-            if run is not None:
-                run.close()
-        finally:
-            obs.close()
 
 
 def test_python_api_refuses_bad_restart_waits() -> None:
@@ -126,15 +118,12 @@ def test_two_sigints_end_threads_mode_whatever_a_worker_does(stuck: str,
     ignores deactivate, destroy and shutdown, or a deactivation that never returns, in a
     non-daemon worker the interpreter would join at exit): the second SIGINT ends
     ``sugar run`` within a few seconds (the process exits 3 s after the escalation)."""
-    obs = Observer(["hanger", "victim"], name=f"hostile_stuck_observer_{stuck}")
-    run = None
-    try:
-        if stuck == "step":
-            run = SystemRun("stuck.yaml", "threads", ["hanger", "victim"])
-        else:
-            (tmp_path / "stuck_deactivate.yaml").write_text(STUCK_DEACTIVATE)
-            run = SystemRun(tmp_path / "stuck_deactivate.yaml", "threads",
-                            ["hanger", "victim"])
+    system: str | Path = "stuck.yaml"
+    if stuck == "deactivate":
+        system = tmp_path / "stuck_deactivate.yaml"
+        system.write_text(STUCK_DEACTIVATE)
+    with observed_run(Observer(["hanger", "victim"], name=f"hostile_stuck_observer_{stuck}"),
+                      lambda: SystemRun(system, "threads", ["hanger", "victim"])) as (run, obs):
         resp = obs.execute_method("hanger", "hang_now", discovery_timeout=15.0)
         assert resp is not None and resp.success, resp
         mark = obs.rosout_mark()
@@ -153,22 +142,15 @@ def test_two_sigints_end_threads_mode_whatever_a_worker_does(stuck: str,
             pytest.fail("sugar run still alive 8 s after the second SIGINT")
         assert time.monotonic() - t1 < 8.0
         assert "Traceback" not in run.final_output(), run.output()[-3000:]
-    finally:
-        try:
-            if run is not None:
-                run.close()
-        finally:
-            obs.close()
 
 
 def test_a_restart_wait_in_processes_mode_is_not_a_hang() -> None:
     """processes mode: ``restart(wait_time=3)`` over ExecuteMethod runs in the component's
     only executor thread; it keeps beating, so the supervisor (1 s hang timeout) does not
     kill it, and it is ACTIVE again afterwards in the same process."""
-    obs = Observer(COMPONENTS, name="hostile_wait_observer")
-    run = None
-    try:
-        run = SystemRun(SYSTEMS / "hostile.yaml", "processes", COMPONENTS)
+    with observed_run(Observer(COMPONENTS, name="hostile_wait_observer"),
+                      lambda: SystemRun(SYSTEMS / "hostile.yaml", "processes",
+                                        COMPONENTS)) as (run, obs):
         pid = run.pid_of("stepper")
         assert pid
         t0 = time.monotonic()
@@ -181,12 +163,6 @@ def test_a_restart_wait_in_processes_mode_is_not_a_hang() -> None:
         assert run.pid_of("stepper") == pid, run.output()[-3000:]
         obs.wait_for(lambda: any(s.lifecycle_state == 3 for s in obs.status["stepper"]
                                  if s.t >= t0 + 2.9), 10.0, "stepper ACTIVE again")
-    finally:
-        try:
-            if run is not None:
-                run.close()
-        finally:
-            obs.close()
 
 
 @pytest.mark.parametrize("mode", ["threads", "processes"])
@@ -197,10 +173,8 @@ def test_a_system_file_restart_waits_and_a_long_wait_does_not_delay_shutdown(
     during a 3000 s wait still ends the run within the usual shutdown time."""
     from std_msgs.msg import String
 
-    obs = Observer(COMPONENTS, name=f"hostile_filewait_observer_{mode}")
-    run = None
-    try:
-        run = SystemRun(SYSTEMS / "hostile.yaml", mode, COMPONENTS)
+    with observed_run(Observer(COMPONENTS, name=f"hostile_filewait_observer_{mode}"),
+                      lambda: SystemRun(SYSTEMS / "hostile.yaml", mode, COMPONENTS)) as (run, obs):
         t0 = time.monotonic()
         obs.publish("/hostile/big", "std_msgs/msg/String", String(data="restart-wait"),
                     subscribers=2)
@@ -223,9 +197,3 @@ def test_a_system_file_restart_waits_and_a_long_wait_does_not_delay_shutdown(
             pytest.fail(f"sugar run still alive 15 s after SIGINT:\n{run.output()[-3000:]}")
         assert time.monotonic() - t2 < 15.0
         assert "Traceback" not in run.final_output(), run.output()[-3000:]
-    finally:
-        try:
-            if run is not None:
-                run.close()
-        finally:
-            obs.close()
