@@ -22,7 +22,7 @@ PACKAGES = {"sugarcoat": ROOT / "sugarcoat", "sugarcoat.cli": ROOT / "cli"}
 #: bottom first; a unit imports only units of its own layer or of the layers below
 LAYERS: list[tuple[str, ...]] = [
     ("errors",),
-    ("protocol", "limits", "logs", "_lazy", "testing", "__init__"),
+    ("protocol", "limits", "logs", "_lazy", "testing"),
     ("config",),
     ("io",),
     ("core",),
@@ -33,6 +33,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("scenario", "ui"),
     ("cli",),
     ("demo",),  # nothing imports it: entry points, examples and tests do
+    ("__init__",),  # the package itself: upstream's ``from ros_sugar import Launcher`` (lazy)
 ]
 RANK = {unit: rank for rank, units in enumerate(LAYERS) for unit in units}
 
@@ -55,7 +56,7 @@ def _unit(module: str) -> str | None:
     return parts[1] if len(parts) > 1 else "__init__"
 
 
-def _imported(node: ast.AST, module: str, is_pkg: bool) -> Iterator[str]:
+def _imported(node: ast.AST, module: str, is_pkg: bool) -> Iterator[str]:  # noqa: C901
     if isinstance(node, ast.Import):
         yield from (alias.name for alias in node.names)
     elif isinstance(node, ast.ImportFrom):
@@ -65,9 +66,20 @@ def _imported(node: ast.AST, module: str, is_pkg: bool) -> Iterator[str]:
             full = ".".join([*base, *([node.module] if node.module else [])])
         else:
             full = node.module or ""
-        yield full
-        if full == "sugarcoat":  # ``from sugarcoat import actions``
-            yield from (f"sugarcoat.{alias.name}" for alias in node.names)
+        if full != "sugarcoat":
+            yield full
+            return
+        for alias in node.names:  # ``from sugarcoat import actions`` imports a unit
+            sub = ROOT / "sugarcoat" / alias.name
+            is_unit = sub.is_dir() or sub.with_suffix(".py").exists()
+            yield f"sugarcoat.{alias.name}" if is_unit else "sugarcoat"
+    elif isinstance(node, ast.Assign | ast.AnnAssign) and any(
+            isinstance(t, ast.Name) and t.id == "_EXPORTS"
+            for t in (node.targets if isinstance(node, ast.Assign) else [node.target])):
+        # the lazy exports of a package (sugarcoat._lazy): imports made on first use
+        if isinstance(node.value, ast.Dict):
+            yield from (v.value for v in node.value.values
+                        if isinstance(v, ast.Constant) and isinstance(v.value, str))
 
 
 def edges() -> dict[tuple[str, str], list[str]]:
@@ -131,7 +143,9 @@ def test_no_cycle_between_units() -> None:
         ("def f():\n    from ..launch import y", {"sugarcoat.launch"}),
         ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import sugarcoat.io.topic",
          {"typing", "sugarcoat.io.topic"}),
-        ("from sugarcoat import actions", {"sugarcoat", "sugarcoat.actions"}),
+        ("from sugarcoat import actions, SugarcoatError", {"sugarcoat", "sugarcoat.actions"}),
+        ("_EXPORTS: dict[str, str] = {'Launcher': 'sugarcoat.launch.launcher'}",
+         {"sugarcoat.launch.launcher"}),
         ("from . import sibling", {"sugarcoat.core"}),
     ],
 )
