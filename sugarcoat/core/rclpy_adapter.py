@@ -26,6 +26,7 @@ from typing import Any
 __all__ = [
     "change_state",
     "current_state",
+    "has_lifecycle",
     "state_label",
     "state_label_or",
     "wrap_change_state_service",
@@ -39,6 +40,11 @@ def current_state(node: Any) -> tuple[int, str]:
     """``(lifecycle_msgs State id, label)`` of a lifecycle node's current state."""
     state_id, label = node._state_machine.current_state
     return int(state_id), str(label)
+
+
+def has_lifecycle(node: Any) -> bool:
+    """True for a node with a lifecycle state machine (a LifecycleNode, not destroyed)."""
+    return getattr(node, "_state_machine", None) is not None
 
 
 def state_label(node: Any) -> str:

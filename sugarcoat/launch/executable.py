@@ -36,7 +36,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from sugarcoat.core.rclpy_adapter import state_label_or
+from sugarcoat.core.rclpy_adapter import has_lifecycle, state_label_or
 
 __all__ = ["main", "set_parent_death_signal", "load_description_text"]
 
@@ -83,7 +83,7 @@ def _lifecycle_label(node: Any) -> str:
 
 def _autostart(node: Any, target: str, stop: threading.Event) -> bool:
     """Configure (and activate) ``node`` locally; then announce the state for a while."""
-    if getattr(node, "_state_machine", None) is None:
+    if not has_lifecycle(node):
         return True  # not a lifecycle node
     steps = [("configure", "inactive")] + ([("activate", "active")] if target == "active"
                                            else [])
