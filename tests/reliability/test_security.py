@@ -26,13 +26,12 @@ SUGAR = str(Path(sys.executable).with_name("sugar"))
 SOURCES = sorted((ROOT / "sugarcoat").rglob("*.py")) + sorted((ROOT / "cli").rglob("*.py"))
 
 #: the only modules that import a module whose name is data (each reviewed):
-#: registry/description — a component type ``package.module:Class`` (BaseComponent checked
+#: protocol/component_types — a component type ``package.module:Class`` (BaseComponent checked
 #: before use); introspection/action_context — ROS interfaces ``pkg/msg|srv|action/Name``
 #: (only ``<pkg>.msg``/``.srv``/``.action`` modules); the package ``__init__``s and cli/app —
 #: fixed tables of their own submodules (through ``_lazy``).
 DYNAMIC_IMPORT_ALLOWED = {
     "sugarcoat/_lazy.py",
-    "sugarcoat/system/registry.py", "sugarcoat/launch/description.py",
     "sugarcoat/io/introspection.py", "sugarcoat/core/action_context.py",
     "sugarcoat/system/__init__.py", "sugarcoat/io/__init__.py", "sugarcoat/core/__init__.py",
     "sugarcoat/launch/__init__.py", "sugarcoat/io/supported_types.py", "cli/app.py",
