@@ -92,13 +92,18 @@ def status_table(states: dict[str, dict[str, Any]], title: str = "components") -
     """The component table (as ``sugar run``'s live table shows it); no markup."""
     table = Table(title=title, title_justify="left")
     multi = len(states) > 1 or len({c.get("host") for c in rows_of(states)}) > 1
-    cols = ["component", *(["host"] if multi else []), "state", "health", "restarts", "pid",
-            "phase", "heartbeat", "message"]
+    # the node column when a node is not named as its component (an included front_battery
+    # is /front/battery)
+    nodes = any(c.get("node") and c["node"].rsplit("/", 1)[-1] != c["name"]
+                for c in rows_of(states))
+    cols = ["component", *(["node"] if nodes else []), *(["host"] if multi else []), "state",
+            "health", "restarts", "pid", "phase", "heartbeat", "message"]
     for col in cols:
         table.add_column(col)
     for c in rows_of(states):
         age = c.get("heartbeat_age")
-        cells = [c["name"], *([c["host"]] if multi else []), c["lifecycle_state"],
+        cells = [c["name"], *([c.get("node") or "-"] if nodes else []),
+                 *([c["host"]] if multi else []), c["lifecycle_state"],
                  c["health"], str(c["restarts"]), str(c["pid"] or "-"), c["phase"],
                  "-" if age is None else f"{age:.1f}s", c.get("health_message") or ""]
         table.add_row(*(Text(str(x)) for x in cells))

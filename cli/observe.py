@@ -209,11 +209,17 @@ def _node_filter(name: str, states: dict[str, dict[str, Any]], component: str | 
         fail(f"no component {component!r} in system {name!r}"
              + did_you_mean(component, comps), code=EXIT_USAGE)
 
+    # a node in a namespace logs as ns.name (/front/battery: front.battery)
+    loggers = {c["name"]: c["node"].strip("/").replace("/", ".")
+               for st in states.values() for c in st["components"] if c.get("node")}
+
     def wanted(logger: str) -> bool:
         parts = logger.split(".")
         if component is not None:
-            return component in parts
-        return bool(comps.intersection(parts)) or logger.startswith(f"{name}_")
+            own = loggers.get(component)
+            return component in parts or (own is not None and logger == own)
+        return bool(comps.intersection(parts)) or logger in loggers.values() or \
+            logger.startswith(f"{name}_")
 
     return wanted
 

@@ -23,8 +23,8 @@ def _reconfigure(ctx: ActionContext, component: str, config: Any = None,
         req = ConfigureFromFile.Request()
         req.path = str(config_file)
         req.keep_alive = bool(keep_alive)
-        res = ctx.call_service(ConfigureFromFile, f"{component}/configure_from_file", req,
-                               timeout)
+        res = ctx.call_service(ConfigureFromFile,
+                               ctx.service_name(component, "configure_from_file"), req, timeout)
         if not res.success:
             raise ActionError(f"{component} refused {config_file}: {res.error_msg}",
                               path=component)

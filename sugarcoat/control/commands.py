@@ -20,6 +20,9 @@ trigger  EVENT                    run the event's actions now (Monitor events; e
                                   hosted by components, in their process in processes mode)
 shutdown (empty)                  stop the whole system (answers first)
 ======== ======================== =========================================================
+
+COMPONENT is a component's key (``front_battery``) or its node's fully qualified name
+(``/front/battery``; then ``/front/battery.recharge`` for an action).
 """
 
 from __future__ import annotations
@@ -127,6 +130,7 @@ class Commands:
         status = self.launcher.status()
         monitor = self.launcher.monitor
         known = getattr(monitor, "component_status", {}) if monitor is not None else {}
+        addresses = self.addresses()
         rows: dict[str, Any] = {}
         for name, info in status.items():
             seen = known.get(name)
@@ -137,7 +141,8 @@ class Commands:
             if info.mode == "threads" and phase == "running" and info.lifecycle_state in (
                     "inactive", "unconfigured", "finalized", "down"):
                 phase = "stopped"
-            rows[name] = _Row(info, getattr(seen, "message", "") or "", age, phase)
+            rows[name] = _Row(info, getattr(seen, "message", "") or "", age, phase,
+                              addresses.get(name, ""))
         return rows
 
     # --- dispatch -----------------------------------------------------------------------
@@ -158,16 +163,29 @@ class Commands:
             return self._trigger(target)
         return _fail(f"unknown verb {verb!r}")
 
+    def addresses(self) -> dict[str, str]:
+        """``{component: fully qualified node name}`` (as far as the launcher knows)."""
+        return dict(getattr(self.launcher, "addresses", None) or {})
+
     def _component(self, name: str) -> str | None:
-        return name if name in self.component_names() else None
+        """The component named ``name``: its key, or its node's fully qualified name."""
+        names = self.component_names()
+        if name in names:
+            return name
+        if name.startswith("/"):
+            return next((k for k, fqn in self.addresses().items()
+                         if fqn == name and k in names), None)
+        return None
 
     def _unknown_component(self, name: str) -> CommandResult:
         return _fail(f"no component {name!r} in system {self.launcher.name!r}"
                      + did_you_mean(name, self.component_names()))
 
     def _lifecycle(self, verb: str, target: str, args_json: str = "") -> CommandResult:
-        if self._component(target) is None:
+        key = self._component(target)
+        if key is None:
             return self._unknown_component(target)
+        target = key
         wait = _wait_time(verb, args_json)
         if isinstance(wait, CommandResult):
             return wait
@@ -193,12 +211,15 @@ class Commands:
         return CommandResult(True, json.dumps({"component": target, "state": label}))
 
     def _split(self, target: str, what: str) -> tuple[str, str] | CommandResult:
-        comp, dot, rest = target.partition(".")
+        # /front/battery.recharge: a node's fully qualified name, then the action
+        comp, dot, rest = target.rpartition(".") if target.startswith("/") else \
+            target.partition(".")
         if not dot or not comp or not rest:
             return _fail(f"expected COMPONENT.{what}, got {target!r}")
-        if self._component(comp) is None:
+        key = self._component(comp)
+        if key is None:
             return self._unknown_component(comp)
-        return comp, rest
+        return key, rest
 
     def _context(self) -> Any:
         monitor = self.launcher.monitor
@@ -269,7 +290,8 @@ class Commands:
         from rcl_interfaces.srv import ListParameters
 
         req = ListParameters.Request()
-        res = ctx.call_service(ListParameters, f"{comp}/list_parameters", req, CALL_TIMEOUT)
+        res = ctx.call_service(ListParameters, ctx.service_name(comp, "list_parameters"), req,
+                               CALL_TIMEOUT)
         return list(res.result.names)
 
     def _trigger(self, target: str) -> CommandResult:
@@ -303,8 +325,8 @@ class Commands:
         req = ControlCommand.Request()
         req.target = target
         try:
-            res = ctx.call_service(ControlCommand, f"{owner}/{HOSTED_TRIGGER}", req,
-                                   CALL_TIMEOUT)
+            res = ctx.call_service(ControlCommand, ctx.service_name(owner, HOSTED_TRIGGER),
+                                   req, CALL_TIMEOUT)
         except SugarcoatError as exc:
             return _fail(f"event {target!r} of {owner!r}: {exc.message}")
         if not res.success:
@@ -316,9 +338,11 @@ class _Row:
     """A ComponentInfo with the health message, heartbeat age and phase filled in."""
 
     __slots__ = ("lifecycle_state", "health", "health_message", "restarts", "pid", "phase",
-                 "heartbeat_age", "errors")
+                 "heartbeat_age", "errors", "node")
 
-    def __init__(self, info: Any, message: str, age: float | None, phase: str) -> None:
+    def __init__(self, info: Any, message: str, age: float | None, phase: str,
+                 node: str = "") -> None:
+        self.node = node
         self.lifecycle_state = info.lifecycle_state
         self.health = info.health
         self.health_message = message

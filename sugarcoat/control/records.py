@@ -108,6 +108,7 @@ def fill_state(msg: Any, component_msg: type, head: dict[str, Any],
         age = info.heartbeat_age
         row.heartbeat_age = float(age) if age is not None else -1.0
         row.errors = max(0, int(getattr(info, "errors", 0) or 0))
+        row.node = str(getattr(info, "node", "") or "")
         rows.append(row)
     msg.components = rows
     return msg
@@ -139,6 +140,7 @@ def state_to_dict(msg: Any) -> dict[str, Any]:
                 "phase": c.phase,
                 "heartbeat_age": None if c.heartbeat_age < 0 else round(c.heartbeat_age, 3),
                 "errors": int(c.errors),
+                "node": c.node,
             }
             for c in msg.components
         ],

@@ -105,11 +105,16 @@ class ActionContext:
         node: the rclpy node that owns publishers and clients (it must be spun).
         internal_events: the queue to the Launcher (start/stop/restart go there when set).
         service_timeout: default timeout of service and goal calls, in seconds.
+        addresses: ``{component key: fully qualified node name}`` of the components whose
+            node is not the key under this node's namespace (``front_battery`` →
+            ``/front/battery``); others are addressed by their key, relative.
     """
 
     def __init__(self, node: Any, internal_events: Any = None,
-                 service_timeout: float = 5.0) -> None:
+                 service_timeout: float = 5.0,
+                 addresses: Mapping[str, str] | None = None) -> None:
         self.node = node
+        self.addresses: dict[str, str] = dict(addresses or {})
         self.internal_events = internal_events
         self.service_timeout = float(service_timeout)
         self._lock = threading.Lock()
@@ -117,6 +122,11 @@ class ActionContext:
         self._publishers: dict[str, tuple[Publisher, threading.Event]] = {}
         self._timers: list[Any] = []
         self._closed = False
+
+    def service_name(self, component: str, suffix: str) -> str:
+        """The name of ``component``'s service or topic ``suffix``: ``/front/battery/<suffix>``
+        for an addressed component, else ``<component>/<suffix>`` (relative)."""
+        return f"{self.addresses.get(component, component)}/{suffix}"
 
     @property
     def logger(self) -> Any:
@@ -308,14 +318,16 @@ class ActionContext:
                               expected=sorted(TRANSITION_IDS), got=transition)
         req = ChangeState.Request()
         req.transition.id = tid
-        res = self.call_service(ChangeState, f"{component}/change_state", req, timeout)
+        name = self.service_name(component, "change_state")
+        res = self.call_service(ChangeState, name, req, timeout)
         return bool(res.success)
 
     def get_state(self, component: str, timeout: float | None = None) -> str:
         """The component's lifecycle state label (``unconfigured``, ``active`` ...)."""
         from lifecycle_msgs.srv import GetState
 
-        res = self.call_service(GetState, f"{component}/get_state", GetState.Request(), timeout)
+        name = self.service_name(component, "get_state")
+        res = self.call_service(GetState, name, GetState.Request(), timeout)
         return str(res.current_state.label)
 
     def execute_method(self, component: str, name: str,
@@ -334,7 +346,8 @@ class ActionContext:
         req = ExecuteMethod.Request()
         req.name = name
         req.kwargs_json = json.dumps(dict(kwargs or {}))
-        res = self.call_service(ExecuteMethod, f"{component}/execute_method", req, timeout)
+        res = self.call_service(ExecuteMethod, self.service_name(component, "execute_method"),
+                                req, timeout)
         if not res.success:
             raise ActionError(f"{component}.{name} failed: {res.error_msg}",
                               path=f"{component}.{name}")
@@ -357,7 +370,8 @@ class ActionContext:
 
         req = SetParameters.Request()
         req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in params.items()]
-        res = self.call_service(SetParameters, f"{component}/set_parameters", req, timeout)
+        res = self.call_service(SetParameters, self.service_name(component, "set_parameters"),
+                                req, timeout)
         bad = [f"{p}: {r.reason}" for p, r in zip(params, res.results, strict=False)
                if not r.successful]
         if bad:

@@ -98,6 +98,9 @@ class Monitor(Node):
         trace_file: also write every firing as a JSON line to this file.
         eager_clients: create the lifecycle and ExecuteMethod clients of each component
             at once (discovery starts early), else on first use.
+        addresses: ``{component: fully qualified node name}`` of components whose node is
+            not their name under the Monitor's namespace (an included ``front_battery`` is
+            ``/front/battery``); their status and services are addressed there.
         **node_kwargs: passed to ``rclpy.node.Node`` (``context``, ``namespace`` ...).
     """
 
@@ -113,6 +116,7 @@ class Monitor(Node):
         autostart: bool = True,
         trace_file: str | None = None,
         eager_clients: bool = True,
+        addresses: Mapping[str, str] | None = None,
         **node_kwargs: Any,
     ) -> None:
         super().__init__(node_name, **node_kwargs)
@@ -125,7 +129,8 @@ class Monitor(Node):
         elif self._own_sink is not None:
             trace.sink = self._own_sink
         self.trace = trace
-        self.action_context = ActionContext(self, internal_events, service_timeout)
+        self.action_context = ActionContext(self, internal_events, service_timeout,
+                                            addresses=addresses)
         self.watcher = EventWatcher(self, trace=self.trace, context=self.action_context,
                                     max_workers=max_workers)
         self.component_status: dict[str, ComponentState] = {}
@@ -140,23 +145,26 @@ class Monitor(Node):
             self.start()
 
     # ----------------------------------------------------------------- set-up
-    def add_component(self, name: str) -> None:
-        """Supervise ``name``: subscribe its status, create its service clients."""
+    def add_component(self, name: str, fqn: str | None = None) -> None:
+        """Supervise ``name`` (whose node is ``fqn``, default: ``name`` under the Monitor's
+        namespace): subscribe its status, create its service clients."""
         if name in self.component_status:
             return
+        ctx = self.action_context
+        if fqn:
+            ctx.addresses[name] = fqn
         from lifecycle_msgs.srv import ChangeState, GetState
         from sugarcoat_interfaces.msg import ComponentStatus
         from sugarcoat_interfaces.srv import ExecuteMethod
 
         self.component_status[name] = ComponentState(name)
         self._status_subs[name] = self.create_subscription(
-            ComponentStatus, f"{name}/status", lambda msg, n=name: self._on_status(n, msg),
-            STATUS_QOS)
+            ComponentStatus, ctx.service_name(name, "status"),
+            lambda msg, n=name: self._on_status(n, msg), STATUS_QOS)
         if self._eager_clients:  # created now so that discovery starts early
-            ctx = self.action_context
-            ctx.client(ChangeState, f"{name}/change_state")
-            ctx.client(GetState, f"{name}/get_state")
-            ctx.client(ExecuteMethod, f"{name}/execute_method")
+            ctx.client(ChangeState, ctx.service_name(name, "change_state"))
+            ctx.client(GetState, ctx.service_name(name, "get_state"))
+            ctx.client(ExecuteMethod, ctx.service_name(name, "execute_method"))
 
     def add_event(self, event: Event, actions: Any) -> None:
         """Watch one more event (its system actions are bound to this Monitor)."""
@@ -304,7 +312,8 @@ class Monitor(Node):
 
         req = ChangeState.Request()
         req.transition.id = int(transition)
-        return self.action_context.client(ChangeState, f"{component}/change_state").call_async(req)
+        ctx = self.action_context
+        return ctx.client(ChangeState, ctx.service_name(component, "change_state")).call_async(req)
 
     def run_action(self, action: Action, msgs: Mapping[str, Any] | None = None) -> Any:
         """Run one action with this Monitor's context (e.g. a system-level fallback)."""

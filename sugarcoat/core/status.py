@@ -8,6 +8,7 @@ Levels (the msg constants): 0 healthy, 1 algorithm failure, 2 component failure,
 
 from __future__ import annotations
 
+import os
 import threading
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -136,6 +137,7 @@ class Status:
                 src_topics=list(self._topics),
                 src_components=list(self._components),
                 src_algorithms=list(self._algorithms),
+                pid=os.getpid(),
             )
         try:
             msg.lifecycle_state = int(self._state_id())

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sugarcoat.errors import ComponentError, LaunchError
+from sugarcoat.protocol.address import ComponentAddress
 from sugarcoat.protocol.component_types import COMPONENT_GROUP, find_type, load_type
 
 __all__ = ["ComponentSpec", "resolve_class", "describe_component", "ENTRY_POINT_GROUP"]
@@ -47,6 +48,8 @@ class ComponentSpec:
         processors: topic processors by name (:mod:`sugarcoat.launch.processor_description`).
         rclpy_log_level: level of ROS's own loggers in the component's process
             (:mod:`sugarcoat.launch.log_levels`); None: ROS's default.
+        node_name: its ROS node name when it is not ``name`` (an included
+            ``front_battery`` is node ``battery`` in namespace ``/front``).
     """
 
     name: str
@@ -63,6 +66,7 @@ class ComponentSpec:
     import_from: dict[str, Any] | None = None
     processors: dict[str, dict[str, list[str]]] | None = None
     rclpy_log_level: str | None = None
+    node_name: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-able dict (without ``fallbacks_obj``; ``events`` only when any)."""
@@ -85,6 +89,8 @@ class ComponentSpec:
             data["processors"] = self.processors
         if self.rclpy_log_level:
             data["rclpy_log_level"] = self.rclpy_log_level
+        if self.node_name:
+            data["node_name"] = self.node_name
         return data
 
     def to_json(self) -> str:
@@ -107,6 +113,7 @@ class ComponentSpec:
             "name", "component_type", "config", "inputs", "outputs", "fallbacks",
             "namespace", "config_file", "kwargs", "events", "import_from", "processors",
             "rclpy_log_level",
+            "node_name",
         }
         extra = set(data) - known
         if extra:
@@ -133,10 +140,18 @@ class ComponentSpec:
         return cls.from_dict(data)
 
     @property
+    def address(self) -> ComponentAddress:
+        """Its node's address (``node_name`` or ``name`` in ``namespace``).
+
+        Raises:
+            AddressError: not a valid ROS name.
+        """
+        return ComponentAddress.make(self.node_name or self.name, self.namespace)
+
+    @property
     def fqn(self) -> str:
         """Fully qualified node name, e.g. ``/ns/driver``."""
-        ns = self.namespace.strip("/")
-        return f"/{ns}/{self.name}" if ns else f"/{self.name}"
+        return self.address.fqn
 
     def resolve(self) -> type:
         """The component class (imported; a script of ``import_from`` is loaded as a
@@ -182,7 +197,7 @@ class ComponentSpec:
                 value = getattr(self, key)
                 if value:
                     kwargs[key] = value
-        node = cls(component_name=self.name, **kwargs)
+        node = cls(component_name=self.node_name or self.name, **kwargs)
         if self.processors:
             try:
                 self._attach_processors(node)

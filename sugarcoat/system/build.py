@@ -281,10 +281,20 @@ def _qos_dict(t: TopicSpec) -> dict[str, Any] | None:
     return {k: getattr(t.qos, k) for k in ("depth", "history", "reliability", "durability")}
 
 
-def _make_topic(t: TopicSpec) -> Any:
+def _resolved(name: str, launch_namespace: str | None) -> str:
+    """A relative topic name made absolute under ``launch_namespace`` (None: kept)."""
+    if launch_namespace is None or name.startswith(("/", "~")) or "{" in name:
+        return name
+    ns = launch_namespace.strip("/")
+    return f"/{ns}/{name}" if ns else f"/{name}"
+
+
+def _make_topic(t: TopicSpec, launch_namespace: str | None = None) -> Any:
+    """The runtime Topic; with ``launch_namespace``, a relative name is made absolute (the
+    nodes of included components live in sub-namespaces: they must resolve it the same)."""
     from sugarcoat.io.topic import Topic
 
-    data: dict[str, Any] = {"name": t.name, "msg_type": t.type}
+    data: dict[str, Any] = {"name": _resolved(t.name, launch_namespace), "msg_type": t.type}
     qos = _qos_dict(t)
     if qos is not None:
         data["qos_profile"] = qos
@@ -410,7 +420,11 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
     from sugarcoat.system.conditions import to_condition
 
     plan = make_plan(model, mode, only, host=host)
-    topics = {key: _make_topic(t) for key, t in model.topics.items()}
+    # components in sub-namespaces (includes): relative topic names become absolute, so
+    # that every node (and the Monitor) resolves them to the same topic
+    absolute = model.launch.namespace if any(
+        c.node and "/" in c.node for c in model.components.values()) else None
+    topics = {key: _make_topic(t, absolute) for key, t in model.topics.items()}
     inline = {t.name: t for c in model.components.values() for t in (*c.inputs, *c.outputs)
               if t.key is None}
     cond_topics = dict(topics)
@@ -467,16 +481,18 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
     components = []
     for cp in plan.components:
         comp = model.components[cp.name]
+        addr = comp.address(model.launch.namespace)
         desc = LaunchComponent(
             name=cp.name,
+            node_name=addr.name if addr.name != cp.name else None,
             component_type=comp.type,
             config=dict(comp.config),
-            inputs=[(topics[t.key] if t.key else _make_topic(inline[t.name])).to_dict()
-                    for t in comp.inputs],
-            outputs=[(topics[t.key] if t.key else _make_topic(inline[t.name])).to_dict()
-                     for t in comp.outputs],
+            inputs=[(topics[t.key] if t.key else _make_topic(inline[t.name], absolute))
+                    .to_dict() for t in comp.inputs],
+            outputs=[(topics[t.key] if t.key else _make_topic(inline[t.name], absolute))
+                     .to_dict() for t in comp.outputs],
             fallbacks=_fallbacks_dict(comp, topics),
-            namespace=model.launch.namespace,
+            namespace="" if addr.namespace == "/" else addr.namespace,
             config_file=_config_file(model, comp),
             kwargs={"run_type": comp.run} if comp.run != "timed" else {},
         )

@@ -163,6 +163,7 @@ class Checker(ActionChecks):
         check_hosts(self)
         self.check_agreement()
         self.check_reserved()
+        self.check_nodes()
         self.check_cycles()
         self.check_usage()
 
@@ -334,8 +335,9 @@ class Checker(ActionChecks):
         ns = _m(_m(self.doc.data).get("launch")).get("namespace")
         ns = "/" + ns.strip("/") if isinstance(ns, str) and ns.strip("/") else ""
         reserved = dict(RESERVED_TOPICS)
-        for comp in self.components:
-            reserved[f"{ns}/{comp}/status"] = STATUS_TYPE
+        for key, comp in self.components.items():
+            node = _m(comp).get("node")
+            reserved[f"{ns}/{node if isinstance(node, str) else key}/status"] = STATUS_TYPE
         for name, sites in self.sites.items():
             full = name if name.startswith("/") else f"{ns}/{name}"
             want = reserved.get(full)
@@ -346,6 +348,20 @@ class Checker(ActionChecks):
                     self.error(site.path, f"topic '{name}' is {full}, which ROS or "
                                f"Sugarcoat already uses with type {want}",
                                "choose another topic name", stage="types")
+
+    def check_nodes(self) -> None:
+        """Two components may not have the same ROS node (``node``, default: the key)."""
+        seen: dict[str, str] = {}
+        for key, comp in self.components.items():
+            node = _m(comp).get("node")
+            node = node if isinstance(node, str) else key
+            first = seen.setdefault(node, key)
+            if first != key:
+                where = ("components", key, "node") if "node" in _m(comp) else \
+                    ("components", key)
+                self.error(where, f"components '{first}' and '{key}' are both the ROS node "
+                           f"'{node}'", "give one another `node` (or include it under "
+                           "another namespace)", key="node" not in _m(comp))
 
     def check_cycles(self) -> None:
         """Report each ``depends_on`` cycle once (iterative DFS)."""

@@ -90,7 +90,8 @@ class _Filler:
             config=dict(_d(data.get("config"))), config_file=data.get("config_file"),
             depends_on=list(data.get("depends_on") or []),
             fallbacks=self.fallbacks(data.get("fallbacks"), path + ("fallbacks",), name),
-            run=data.get("run", "timed"), host=data.get("host"), loc=self.doc.loc(path))
+            run=data.get("run", "timed"), host=data.get("host"), node=data.get("node"),
+            loc=self.doc.loc(path))
 
     def event(self, name: str, data: dict[str, Any], path: PathT) -> EventSpec:
         return EventSpec(

@@ -20,6 +20,7 @@ from sugarcoat.protocol.actions import (
     TOPIC_REF,
     ParamSpec,
 )
+from sugarcoat.protocol.address import ComponentAddress, parse_address
 from sugarcoat.protocol.health import FALLBACK_LEVELS
 from sugarcoat.system.conditions import ConditionNode
 from sugarcoat.system.tomlpos import Loc
@@ -28,6 +29,7 @@ __all__ = [
     "IDENT",
     "TOPIC_NAME",
     "NAMESPACE",
+    "NODE_PATH",
     "SUPPORTED_VERSIONS",
     "ParamSpec",
     "BUILTIN_ACTIONS",
@@ -55,6 +57,8 @@ IDENT = NAME_PATTERN
 TOPIC_NAME = r"^(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$"
 # Unambiguous (no nested quantifiers): linear time on any input, no ReDoS.
 NAMESPACE = r"^(/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*|/?)$"
+#: a component's ``node``: a node name, optionally under a relative namespace
+NODE_PATH = r"^[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$"
 ACTION_NAME = r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)?$"
 SUPPORTED_VERSIONS = (1,)
 FALLBACK_KEYS = FALLBACK_LEVELS
@@ -229,8 +233,22 @@ class ComponentSpec:
     host: str | None = field("the host (a key of `hosts`) whose launcher runs it; required "
                              "when the file declares hosts", default=None,
                              schema={"type": "string", "pattern": IDENT})
-    name: str = field("the component (ROS node) name", internal=True, default="")
+    node: str | None = field("its ROS node, relative to launch.namespace: NAME or "
+                             "NAMESPACE/NAME (default: the component's key); an include "
+                             "under a namespace sets it (front/battery)", default=None,
+                             schema={"type": "string", "pattern": NODE_PATH,
+                                     "maxLength": 128})
+    name: str = field("the component's key (its ROS node name unless `node` says "
+                      "otherwise)", internal=True, default="")
     loc: Loc | None = _loc()
+
+    def address(self, launch_namespace: str = "") -> ComponentAddress:
+        """Its node's address under ``launch_namespace`` (``/front/battery``).
+
+        Raises:
+            AddressError: ``node`` (or the key) is not a valid ROS name.
+        """
+        return parse_address(self.node or self.name, base=launch_namespace or None)
 
 
 @attrs.define(kw_only=True)

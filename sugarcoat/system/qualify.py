@@ -1,11 +1,13 @@
 """Qualified names: an included file's topics, components and events under a namespace.
 
-Under namespace ``front``, the key ``lidar`` becomes ``front_lidar`` (the qualified name: an
-identifier, so it is also the ROS node name of a component and reads the same in
-conditions ``front_lidar.data``, actions ``front_driver.halt``, ``depends_on`` and
-``inputs``), and the ROS names of its topics and of the services and action servers its
-actions call go under ``/front/`` (``/lidar`` → ``/front/lidar``, ``lidar`` →
-``front/lidar``; node-private ``~/x`` names are left alone). Every reference inside the
+Under namespace ``front``, the key ``lidar`` becomes ``front_lidar`` (the component's key
+in the system: an identifier, so it reads the same in conditions ``front_lidar.data``,
+actions ``front_driver.halt``, ``depends_on`` and ``inputs``); a component's ROS node
+goes under the namespace (its ``node`` becomes ``front/lidar``: node ``lidar`` in
+``/front``, see :mod:`sugarcoat.protocol.address`), and the ROS names of its topics and
+of the services and action servers its actions call go under ``/front/`` (``/lidar`` →
+``/front/lidar``, ``lidar`` → ``front/lidar``; node-private ``~/x`` names are left alone:
+they follow the node). Every reference inside the
 included file is rewritten the same way, so it stays self-contained; condition strings
 are rewritten token by token with an offset map, so a diagnostic still points at the
 column written in the included file.
@@ -146,8 +148,10 @@ class _Q:
         self.shifts.setdefault(path, []).append(segs)
         return "".join(out)
 
-    def component(self, comp: dict[str, Any]) -> dict[str, Any]:
+    def component(self, key: str, comp: dict[str, Any]) -> dict[str, Any]:
         out = dict(comp)
+        node = out.get("node")
+        out["node"] = f"{self.ns}/{node if isinstance(node, str) and node else key}"
         for key in ("inputs", "outputs"):
             if key in out:
                 out[key] = self.refs(out[key], self.topic_ref)
@@ -183,7 +187,7 @@ def qualify_section_item(namespace: str, section: str, key: str, value: Any,
     if section == "topics":
         return new_key, q.topic_ref(value) if "name" in value else value
     if section == "components":
-        return new_key, q.component(value)
+        return new_key, q.component(key, value)
     out = dict(value)
     if "when" in out:
         out["when"] = q.condition(out["when"], ("events", new_key, "when"))

@@ -16,3 +16,5 @@ string phase
 float64 heartbeat_age
 # exceptions that escaped its callbacks (threads mode)
 uint32 errors
+# its node's fully qualified name (/front/battery); empty when unknown
+string node

@@ -12,3 +12,5 @@ string[] src_components
 string[] src_algorithms
 # lifecycle state id of the node (lifecycle_msgs/State), so one topic tells both
 uint8 lifecycle_state
+# the process publishing it (a launcher trusts the status of the processes it started only)
+int32 pid
