@@ -36,6 +36,7 @@ from sugarcoat.launch.results import ComponentInfo, LaunchResult
 from sugarcoat.launch.signals import SignalHandling
 from sugarcoat.launch.upstream_api import UpstreamLauncherAPI
 from sugarcoat.limits import MAX_WAIT_S, LimitError, check_seconds
+from sugarcoat.protocol.address import ComponentAddress, address_of
 
 __all__ = ["Launcher"]
 
@@ -244,6 +245,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         return Monitor(
             node_name=f"{self.name}_monitor_{self._suffix}",
             components_names=names,
+            addresses=self.addresses,
             events_actions=self._events_actions,
             internal_events=self._queue,
             context=backend.context,
@@ -427,6 +429,23 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
     def pids(self) -> dict[str, int | None]:
         """Pid of every component (threads mode: this process)."""
         return {n: i.pid for n, i in self.status().items()}
+
+    @property
+    def addresses(self) -> dict[str, str]:
+        """``{component: its node's fully qualified name}`` (``front_battery`` →
+        ``/front/battery``; see :mod:`sugarcoat.protocol.address`)."""
+        out = {}
+        for comp in self._components:
+            if isinstance(comp, ComponentSpec):
+                spec = comp
+                if not spec.namespace and self.namespace:
+                    out[spec.name] = ComponentAddress.make(
+                        spec.node_name or spec.name, self.namespace).fqn
+                    continue
+                out[spec.name] = spec.fqn
+            else:
+                out[_name_of(comp)] = address_of(comp).fqn
+        return out
 
     @property
     def monitor(self) -> Any:

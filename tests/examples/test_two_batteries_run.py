@@ -74,8 +74,8 @@ def test_one_file_included_twice_runs_with_command_line_args() -> None:
     observer, proc = _run([str(EXAMPLE), *ARGS])
     try:
         seen = observer.wait_all(45.0, proc)
-        front = _parameter(observer, "front_battery", "initial_level")
-        rear = _parameter(observer, "rear_battery", "initial_level")
+        front = _parameter(observer, "front/battery", "initial_level")
+        rear = _parameter(observer, "rear/battery", "initial_level")
         threshold = _parameter(observer, "watcher", "threshold")
     finally:
         out = _stop(observer, proc)
@@ -96,7 +96,7 @@ def test_the_expanded_view_runs_the_same(tmp_path: Path) -> None:
     observer, proc = _run([str(expanded)])
     try:
         seen = observer.wait_all(45.0, proc)
-        front = _parameter(observer, "front_battery", "initial_level")
+        front = _parameter(observer, "front/battery", "initial_level")
     finally:
         out = _stop(observer, proc)
     assert seen, f"not observed: {[w for w, s in observer.seen.items() if not s]}\n{out[-3000:]}"

@@ -224,8 +224,8 @@ def test_an_included_system_equals_the_same_system_written_flat(tmp_path: Path) 
              f"  n{i}_a: {{name: /n{i}/alerts, type: String}}" for i in range(3)]
     flat += ["components:"]
     flat += [f"  n{i}_b: {{type: demo.battery, outputs: [n{i}_l], config: {{initial_level: "
-             f"{i}.5}}}}\n  n{i}_w: {{type: demo.watcher, inputs: [n{i}_l], "
-             f"outputs: [n{i}_a], depends_on: [n{i}_b]}}" for i in range(3)]
+             f"{i}.5}}, node: n{i}/b}}\n  n{i}_w: {{type: demo.watcher, inputs: [n{i}_l], "
+             f"outputs: [n{i}_a], depends_on: [n{i}_b], node: n{i}/w}}" for i in range(3)]
     flat += ["events:"]
     flat += [f"  n{i}_e: {{when: 'n{i}_l.data < {i}.5 and not n{i}_a', do: [n{i}_b.recharge, "
              f"{{action: log, msg: 'at ${{n{i}_l.data}}'}}]}}" for i in range(3)]
