@@ -101,6 +101,9 @@ class Monitor(Node):
         addresses: ``{component: fully qualified node name}`` of components whose node is
             not their name under the Monitor's namespace (an included ``front_battery`` is
             ``/front/battery``); their status and services are addressed there.
+        status_pid: ``status_pid(component)`` is the pid whose ``ComponentStatus`` is
+            believed (the process the launcher started; None: none); a status from
+            another process (a node of the same name of another system) is ignored.
         **node_kwargs: passed to ``rclpy.node.Node`` (``context``, ``namespace`` ...).
     """
 
@@ -117,10 +120,12 @@ class Monitor(Node):
         trace_file: str | None = None,
         eager_clients: bool = True,
         addresses: Mapping[str, str] | None = None,
+        status_pid: Callable[[str], int | None] | None = None,
         **node_kwargs: Any,
     ) -> None:
         super().__init__(node_name, **node_kwargs)
         self._eager_clients = eager_clients
+        self._status_pid = status_pid
         self.internal_events = internal_events
         self.service_timeout = float(service_timeout)
         self._own_sink = TraceSink(trace_file) if trace_file else None
@@ -202,6 +207,9 @@ class Monitor(Node):
         self._status_hooks.append(fn)
 
     def _on_status(self, name: str, msg: Any) -> None:
+        if self._status_pid is not None and int(getattr(msg, "pid", 0)) != \
+                self._status_pid(name):
+            return  # not from the process running our component
         state = self.component_status[name]
         with self._status_cond:
             state.health = int(msg.status)

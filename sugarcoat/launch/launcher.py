@@ -70,6 +70,10 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             requests to other hosts, host liveness on the main host.
         transport: processes mode: ``auto`` gives the children the transport profile of
             :mod:`sugarcoat.launch.transport`; ``default`` leaves the middleware's defaults.
+        discovery_wait: seconds (from the creation of its ROS context) during which the
+            graph is watched for nodes with its components' names before the first
+            transition (default ``$SUGARCOAT_DISCOVERY_WAIT`` or 1 s; see
+            :mod:`sugarcoat.launch.graph_guard`): such a clash is a ``NodeClashError``.
     """
 
     def __init__(
@@ -88,6 +92,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         exclusive: bool = False,
         share: Any = None,
         transport: str = "auto",
+        discovery_wait: float | None = None,
     ) -> None:
         if activation_timeout is None:  # upstream's default: ours
             activation_timeout = 10.0
@@ -109,6 +114,9 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         self._control_enabled = control
         self._exclusive = exclusive
         self._share = share
+        from sugarcoat.launch.graph_guard import discovery_wait as _discovery_wait
+
+        self.discovery_wait = _discovery_wait(discovery_wait)
         self._control: Any = None
         self._run_lock: Any = None
         self.transport = transport
@@ -162,6 +170,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         from sugarcoat.protocol.events import InternalEventQueue
 
         self._queue = InternalEventQueue()
+        started = time.monotonic()  # the ROS context (discovery) starts now
         try:
             backend = self._make_backend()
         except BaseException:
@@ -179,20 +188,57 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             self._monitor = self._make_monitor(backend, names)
             if self._monitor is not None:
                 backend.add_node(self._monitor)
+            guard = self._graph_guard(backend, started)
+            guard.check(self._graph_node(backend))  # what discovery found so far
             self._start_control(backend)
             if self._share is not None:
                 self._share.attach(self, graph, self._queue)
             self._start_consumer()
             if self._multiprocessing:
                 self._prepare_giveup_actions()
+            # right before the first transition: until discovery_wait after the context
+            guard.wait_and_check(self._graph_node(backend), abort=self._stop_requested.is_set)
             self.activation_times = backend.start(
                 graph, list(self._to_activate), self.activation_timeout,
                 abort=self._abort_check)
             if self._control is not None:
                 self._control.set_phase("running")
-        except BaseException:
+        except BaseException as exc:
+            clash = self._clash(backend, exc)
             self._teardown()
+            if clash is not None:
+                raise clash from None
             raise
+
+    def _graph_guard(self, backend: Any, started: float) -> Any:
+        """The guard against nodes of the same names (see :mod:`..graph_guard`)."""
+        from collections import Counter
+
+        from sugarcoat.launch.graph_guard import GraphGuard
+
+        fqns = self.addresses
+        # threads mode: our nodes are in the graph already; processes: none spawned yet
+        own = Counter() if self._multiprocessing else Counter(fqns.values())
+        return GraphGuard(fqns, lambda fqn: own[fqn], started, self.discovery_wait)
+
+    def _graph_node(self, backend: Any) -> Any:
+        """A node of the backend's context (its graph is the one the components join)."""
+        node = getattr(backend, "node", None)
+        if node is None:
+            node = self._monitor or next(iter(getattr(backend, "nodes", {}).values()), None)
+        return node
+
+    def _clash(self, backend: Any, exc: BaseException) -> Any:
+        """The NodeClashError behind a failed start, if any."""
+        from sugarcoat.launch.graph_guard import NodeClashError, clash_error
+
+        if isinstance(exc, NodeClashError):
+            return exc
+        clashes = getattr(getattr(backend, "driver", None), "clashes", None)
+        if clashes:
+            fqns = self.addresses
+            return clash_error([fqns.get(n, n) for n in clashes], fqns)
+        return None
 
     def _make_backend(self) -> LauncherBackend:
         if self._multiprocessing:
@@ -242,6 +288,12 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
         from sugarcoat.core.monitor import Monitor
 
         extra: dict[str, Any] = {"namespace": self.namespace} if self.namespace else {}
+        if self._multiprocessing:  # only the processes we started are believed
+            pids = getattr(getattr(backend, "supervisor", None), "pids", None)
+            if pids is not None:
+                extra["status_pid"] = lambda name: pids().get(name)
+        else:
+            extra["status_pid"] = lambda _name: os.getpid()
         return Monitor(
             node_name=f"{self.name}_monitor_{self._suffix}",
             components_names=names,

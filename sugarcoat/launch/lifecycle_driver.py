@@ -13,6 +13,12 @@ returns a ``concurrent.futures.Future[bool]`` (True: the transition succeeded) a
   ``<node>/transition_event`` and the ``<node>/status`` heartbeat, so the state of a
   component stuck inside a transition (``configuring``, ``activating``) is known even when
   its services cannot answer.
+
+  It talks only to the nodes its launcher started: a ``ComponentStatus`` counts only when
+  its ``pid`` is the spawned process's (:attr:`RemoteDriver.owner_pid`), a
+  ``TransitionEvent`` only while one node has the name, and no request is sent (nor an
+  answer believed) while the graph holds more than one node of the name: the transition
+  fails and :attr:`RemoteDriver.clashes` says why (see :mod:`sugarcoat.launch.graph_guard`).
 """
 
 from __future__ import annotations
@@ -165,6 +171,13 @@ class RemoteDriver:
         node: an rclpy ``Node`` already added to a spinning executor.
         call_timeout: deadline of one service round trip before retrying (s).
         workers: threads waiting on calls (each waits on an Event, not on spin).
+
+    Attributes:
+        owner_pid: ``owner_pid(name)`` is the pid of the process started for ``name``
+            (None: not running); set by the backend. A status from another pid is
+            ignored (counted in :attr:`foreign_status`).
+        clashes: ``{name: nodes seen}`` for every component a request was refused to
+            because more than one node had its name.
     """
 
     def __init__(self, node: Any, call_timeout: float = 0.5, workers: int = 16) -> None:
@@ -179,6 +192,9 @@ class RemoteDriver:
         self._lock = threading.Lock()
         self._closed = threading.Event()
         self.listeners: list[Callable[[str, str], None]] = []
+        self.owner_pid: Callable[[str], int | None] | None = None
+        self.foreign_status: dict[str, int] = {}
+        self.clashes: dict[str, int] = {}
 
     # --- registration -----------------------------------------------------------------
     def add(self, name: str, fqn: str) -> None:
@@ -237,9 +253,33 @@ class RemoteDriver:
                 self._node.get_logger().error(f"state listener failed for {name}")
 
     def _on_transition(self, name: str, msg: Any) -> None:
+        if self._shared(name, record=False):
+            return  # another node of the name may have sent it
         self._set_state(name, msg.goal_state.label or STATE_LABELS.get(msg.goal_state.id, "?"))
 
+    def _shared(self, name: str, record: bool = True) -> bool:
+        """True when more than one node in the graph has ``name``'s node name."""
+        from sugarcoat.launch.graph_guard import count_nodes
+
+        try:
+            seen = count_nodes(self._node, self._targets[name])
+        except Exception:  # noqa: BLE001 - the node is being destroyed
+            return False
+        if seen > 1 and record:
+            with self._lock:
+                if name not in self.clashes:
+                    self._node.get_logger().error(
+                        f"{seen} nodes are named {self._targets[name]}: no request is sent "
+                        f"to {name} (another system uses the name)")
+                self.clashes[name] = seen
+        return seen > 1
+
     def _on_status(self, name: str, msg: Any) -> None:
+        owner = self.owner_pid(name) if self.owner_pid is not None else None
+        if self.owner_pid is not None and int(getattr(msg, "pid", 0)) != owner:
+            with self._lock:  # not from the process we started: not ours to believe
+                self.foreign_status[name] = self.foreign_status.get(name, 0) + 1
+            return
         with self._lock:
             hb = self._heartbeats[name]
             hb.last = time.monotonic()
@@ -282,6 +322,8 @@ class RemoteDriver:
         """Ask ``<node>/get_state``; the label, or None without an answer in time."""
         from lifecycle_msgs.srv import GetState
 
+        if self._shared(name):
+            return None  # the answer could come from a node we did not start
         resp = self._call(self._clients[name][1], GetState.Request(), time.monotonic() + timeout)
         if resp is None:
             return None
@@ -330,6 +372,8 @@ class RemoteDriver:
         client = self._clients[name][0]
         if not self.wait_ready(name, timeout):
             return False
+        if self._shared(name):
+            return False  # never a transition to a node we did not start
         if self.state(name) == "unknown" and self.wait_alive(name, timeout) is None:
             return False
         tid = TRANSITION_IDS.get(label, -1)
@@ -346,6 +390,8 @@ class RemoteDriver:
             tid = SHUTDOWN_FROM[current]
             start_state = current
         while time.monotonic() < deadline and not self._closed.is_set():
+            if self._shared(name):
+                return False
             req = ChangeState.Request()
             req.transition.id = tid
             done = threading.Event()

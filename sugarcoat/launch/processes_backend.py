@@ -111,6 +111,8 @@ class ProcessesBackend:
         )
         for spec in specs:
             self.supervisor.add(spec)
+        # only the processes started here are believed (their pid is in ComponentStatus)
+        self.driver.owner_pid = lambda name: self.supervisor.pids().get(name)
 
     def add_node(self, node: Any) -> None:
         """Spin an extra node (the Monitor) in the launcher.
