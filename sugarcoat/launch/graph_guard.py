@@ -32,6 +32,7 @@ __all__ = [
     "GraphGuard",
     "DISCOVERY_WAIT_ENV",
     "DEFAULT_DISCOVERY_WAIT",
+    "GATHER_S",
     "MAX_DISCOVERY_WAIT",
     "discovery_wait",
     "graph_counts",
@@ -43,6 +44,8 @@ __all__ = [
 DEFAULT_DISCOVERY_WAIT = 1.0
 #: the longest wait the environment may ask for
 MAX_DISCOVERY_WAIT = 30.0
+#: seconds the guard keeps looking for more clashing nodes once it found one
+GATHER_S = 0.5
 #: environment variable overriding :data:`DEFAULT_DISCOVERY_WAIT` (seconds)
 DISCOVERY_WAIT_ENV = "SUGARCOAT_DISCOVERY_WAIT"
 
@@ -122,7 +125,13 @@ class GraphGuard:
         """
         deadline = self.started + self.wait
         while True:
-            self.check(node)
+            found = self.clashes(node)
+            if found:  # the other system's nodes come in one by one: gather a little
+                until = min(deadline, time.monotonic() + GATHER_S)
+                while time.monotonic() < until and len(found) < len(set(self.fqns.values())):
+                    time.sleep(period)
+                    found = sorted(set(found) | set(self.clashes(node)))
+                raise clash_error(found, self.fqns)
             now = time.monotonic()
             if now >= deadline or (abort is not None and abort()):
                 return

@@ -205,7 +205,9 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
                 self._control.set_phase("running")
         except BaseException as exc:
             clash = self._clash(backend, exc)
-            self._teardown()
+            # threads mode, on a clash: never-configured nodes are destroyed without a
+            # transition (their transition events would reach the other system's listeners)
+            self._teardown(quiet=clash is not None and not self._multiprocessing)
             if clash is not None:
                 raise clash from None
             raise
@@ -383,7 +385,7 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             )
             return self._result
 
-    def _teardown(self) -> list[str]:
+    def _teardown(self, quiet: bool = False) -> list[str]:
         if self._share is not None:
             self._share.close()
         control, self._control = self._control, None
@@ -400,7 +402,12 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
                 pass
             self._context_for_actions = None
         if self._backend is not None and self._graph is not None:
-            unclean = self._backend.stop(self._graph, self.shutdown_grace, self._escalated)
+            if quiet:
+                skip = threading.Event()
+                skip.set()  # as after a second signal: no orderly transitions
+                unclean = self._backend.stop(self._graph, self.shutdown_grace, skip)
+            else:
+                unclean = self._backend.stop(self._graph, self.shutdown_grace, self._escalated)
         if self._consumer is not None:
             self._consumer.join(timeout=2.0)
         if self._run_lock is not None:
