@@ -103,7 +103,8 @@ class Monitor(Node):
             ``/front/battery``); their status and services are addressed there.
         status_pid: ``status_pid(component)`` is the pid whose ``ComponentStatus`` is
             believed (the process the launcher started; None: none); a status from
-            another process (a node of the same name of another system) is ignored.
+            another process (a node of the same name of another system) is ignored (one
+            without a pid, 0, is believed).
         **node_kwargs: passed to ``rclpy.node.Node`` (``context``, ``namespace`` ...).
     """
 
@@ -207,9 +208,9 @@ class Monitor(Node):
         self._status_hooks.append(fn)
 
     def _on_status(self, name: str, msg: Any) -> None:
-        if self._status_pid is not None and int(getattr(msg, "pid", 0)) != \
-                self._status_pid(name):
-            return  # not from the process running our component
+        pid = int(getattr(msg, "pid", 0))
+        if pid and self._status_pid is not None and pid != self._status_pid(name):
+            return  # not from the process running our component (0: a status without pid)
         state = self.component_status[name]
         with self._status_cond:
             state.health = int(msg.status)

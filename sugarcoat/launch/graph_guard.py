@@ -33,6 +33,7 @@ __all__ = [
     "DISCOVERY_WAIT_ENV",
     "DEFAULT_DISCOVERY_WAIT",
     "GATHER_S",
+    "GHOST_LEASE_S",
     "MAX_DISCOVERY_WAIT",
     "discovery_wait",
     "graph_counts",
@@ -46,6 +47,8 @@ DEFAULT_DISCOVERY_WAIT = 1.0
 MAX_DISCOVERY_WAIT = 30.0
 #: seconds the guard keeps looking for more clashing nodes once it found one
 GATHER_S = 0.5
+#: seconds a killed process's nodes stay in the graph (Fast DDS's default lease, measured)
+GHOST_LEASE_S = 20.0
 #: environment variable overriding :data:`DEFAULT_DISCOVERY_WAIT` (seconds)
 DISCOVERY_WAIT_ENV = "SUGARCOAT_DISCOVERY_WAIT"
 
@@ -152,4 +155,5 @@ def clash_error(found: Iterable[str], fqns: Mapping[str, str]) -> NodeClashError
         path="components", got=found,
         hint="stop the other system, or give this one other node names: a "
              "launch.namespace, an include namespace or a component's `node`; or run it "
-             "on another ROS_DOMAIN_ID")
+             "on another ROS_DOMAIN_ID (the nodes of a system killed with SIGKILL stay on "
+             f"the graph until their DDS lease expires, about {GHOST_LEASE_S:g} s)")

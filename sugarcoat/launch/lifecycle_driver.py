@@ -175,7 +175,8 @@ class RemoteDriver:
     Attributes:
         owner_pid: ``owner_pid(name)`` is the pid of the process started for ``name``
             (None: not running); set by the backend. A status from another pid is
-            ignored (counted in :attr:`foreign_status`).
+            ignored (counted in :attr:`foreign_status`); one without a pid (0) is
+            believed while a single node has the name.
         clashes: ``{name: nodes seen}`` for every component a request was refused to
             because more than one node had its name.
     """
@@ -195,6 +196,7 @@ class RemoteDriver:
         self.owner_pid: Callable[[str], int | None] | None = None
         self.foreign_status: dict[str, int] = {}
         self.clashes: dict[str, int] = {}
+        self._ghosts: dict[str, int] = {}
 
     # --- registration -----------------------------------------------------------------
     def add(self, name: str, fqn: str) -> None:
@@ -241,6 +243,9 @@ class RemoteDriver:
             hb = self._heartbeats[name]
             # the count stays monotonic: supervisors compare it with a baseline
             self._heartbeats[name] = Heartbeat(count=hb.count)
+        # a killed process's node stays in the graph until its lease expires: that ghost
+        # (ours) is not another system's node
+        self._ghosts[name] = self._count(name)
 
     # --- observation ------------------------------------------------------------------
     def _set_state(self, name: str, label: str) -> None:
@@ -257,29 +262,38 @@ class RemoteDriver:
             return  # another node of the name may have sent it
         self._set_state(name, msg.goal_state.label or STATE_LABELS.get(msg.goal_state.id, "?"))
 
-    def _shared(self, name: str, record: bool = True) -> bool:
-        """True when more than one node in the graph has ``name``'s node name."""
+    def _count(self, name: str) -> int:
         from sugarcoat.launch.graph_guard import count_nodes
 
         try:
-            seen = count_nodes(self._node, self._targets[name])
+            return count_nodes(self._node, self._targets[name])
         except Exception:  # noqa: BLE001 - the node is being destroyed
-            return False
-        if seen > 1 and record:
+            return 0
+
+    def _shared(self, name: str, record: bool = True) -> bool:
+        """True when more nodes in the graph have ``name``'s node name than the process
+        we started (and the ghosts of those we saw die, see :meth:`reset`)."""
+        seen = self._count(name)
+        ghosts = min(self._ghosts.get(name, 0), seen)
+        self._ghosts[name] = ghosts
+        if seen > 1 + ghosts and record:
             with self._lock:
                 if name not in self.clashes:
                     self._node.get_logger().error(
                         f"{seen} nodes are named {self._targets[name]}: no request is sent "
                         f"to {name} (another system uses the name)")
                 self.clashes[name] = seen
-        return seen > 1
+        return seen > 1 + ghosts
 
     def _on_status(self, name: str, msg: Any) -> None:
-        owner = self.owner_pid(name) if self.owner_pid is not None else None
-        if self.owner_pid is not None and int(getattr(msg, "pid", 0)) != owner:
-            with self._lock:  # not from the process we started: not ours to believe
-                self.foreign_status[name] = self.foreign_status.get(name, 0) + 1
-            return
+        if self.owner_pid is not None:
+            pid = int(getattr(msg, "pid", 0))
+            # pid 0: a status written without it (a raw LifecycleNode's own heartbeat),
+            # believed only while no other node has the name
+            if (pid != self.owner_pid(name)) if pid else self._shared(name, record=False):
+                with self._lock:  # not from the process we started: not ours to believe
+                    self.foreign_status[name] = self.foreign_status.get(name, 0) + 1
+                return
         with self._lock:
             hb = self._heartbeats[name]
             hb.last = time.monotonic()
