@@ -30,13 +30,13 @@ from sugarcoat.launch.description import ComponentSpec, describe_component
 from sugarcoat.launch.giveup import GiveupActions
 from sugarcoat.launch.log_levels import RclpyLogLevels
 from sugarcoat.launch.memory import HeapTrimmer
+from sugarcoat.launch.node_guard import NodeGuarding
 from sugarcoat.launch.ordering import DependencyGraph
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.results import ComponentInfo, LaunchResult
 from sugarcoat.launch.signals import SignalHandling
 from sugarcoat.launch.upstream_api import UpstreamLauncherAPI
 from sugarcoat.limits import MAX_WAIT_S, LimitError, check_seconds
-from sugarcoat.protocol.address import ComponentAddress, address_of
 
 __all__ = ["Launcher"]
 
@@ -44,8 +44,8 @@ _log = logging.getLogger("sugarcoat.launch")
 _instances = itertools.count()
 
 
-class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling,
-               UpstreamLauncherAPI):
+class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
+               SignalHandling, UpstreamLauncherAPI):
     """Brings components up as managed lifecycle nodes, in threads or processes.
 
     Args:
@@ -211,36 +211,6 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
             if clash is not None:
                 raise clash from None
             raise
-
-    def _graph_guard(self, backend: Any, started: float) -> Any:
-        """The guard against nodes of the same names (see :mod:`..graph_guard`)."""
-        from collections import Counter
-
-        from sugarcoat.launch.graph_guard import GraphGuard
-
-        fqns = self.addresses
-        # threads mode: our nodes are in the graph already; processes: none spawned yet
-        own = Counter() if self._multiprocessing else Counter(fqns.values())
-        return GraphGuard(fqns, lambda fqn: own[fqn], started, self.discovery_wait)
-
-    def _graph_node(self, backend: Any) -> Any:
-        """A node of the backend's context (its graph is the one the components join)."""
-        node = getattr(backend, "node", None)
-        if node is None:
-            node = self._monitor or next(iter(getattr(backend, "nodes", {}).values()), None)
-        return node
-
-    def _clash(self, backend: Any, exc: BaseException) -> Any:
-        """The NodeClashError behind a failed start, if any."""
-        from sugarcoat.launch.graph_guard import NodeClashError, clash_error
-
-        if isinstance(exc, NodeClashError):
-            return exc
-        clashes = getattr(getattr(backend, "driver", None), "clashes", None)
-        if clashes:
-            fqns = self.addresses
-            return clash_error([fqns.get(n, n) for n in clashes], fqns)
-        return None
 
     def _make_backend(self) -> LauncherBackend:
         if self._multiprocessing:
@@ -488,23 +458,6 @@ class Launcher(PackageDeclaration, ControlServing, GiveupActions, SignalHandling
     def pids(self) -> dict[str, int | None]:
         """Pid of every component (threads mode: this process)."""
         return {n: i.pid for n, i in self.status().items()}
-
-    @property
-    def addresses(self) -> dict[str, str]:
-        """``{component: its node's fully qualified name}`` (``front_battery`` →
-        ``/front/battery``; see :mod:`sugarcoat.protocol.address`)."""
-        out = {}
-        for comp in self._components:
-            if isinstance(comp, ComponentSpec):
-                spec = comp
-                if not spec.namespace and self.namespace:
-                    out[spec.name] = ComponentAddress.make(
-                        spec.node_name or spec.name, self.namespace).fqn
-                    continue
-                out[spec.name] = spec.fqn
-            else:
-                out[_name_of(comp)] = address_of(comp).fqn
-        return out
 
     @property
     def monitor(self) -> Any:

@@ -1,0 +1,67 @@
+"""The launcher's node addresses and its guard against nodes of the same names.
+
+:attr:`NodeGuarding.addresses` maps each component to its node's fully qualified name
+(:mod:`sugarcoat.protocol.address`); the guard (:mod:`sugarcoat.launch.graph_guard`)
+refuses to start when the graph already holds nodes of those names.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sugarcoat.launch.declaration import _name_of
+from sugarcoat.launch.description import ComponentSpec
+from sugarcoat.protocol.address import ComponentAddress, address_of
+
+__all__ = ["NodeGuarding"]
+
+
+class NodeGuarding:
+    """Addresses of the launcher's components; the node-name guard of its start."""
+
+    @property
+    def addresses(self) -> dict[str, str]:
+        """``{component: its node's fully qualified name}`` (``front_battery`` →
+        ``/front/battery``; see :mod:`sugarcoat.protocol.address`)."""
+        out = {}
+        for comp in self._components:
+            if isinstance(comp, ComponentSpec):
+                spec = comp
+                if not spec.namespace and self.namespace:
+                    out[spec.name] = ComponentAddress.make(
+                        spec.node_name or spec.name, self.namespace).fqn
+                    continue
+                out[spec.name] = spec.fqn
+            else:
+                out[_name_of(comp)] = address_of(comp).fqn
+        return out
+
+    def _graph_guard(self, backend: Any, started: float) -> Any:
+        """The guard against nodes of the same names (see :mod:`..graph_guard`)."""
+        from collections import Counter
+
+        from sugarcoat.launch.graph_guard import GraphGuard
+
+        fqns = self.addresses
+        # threads mode: our nodes are in the graph already; processes: none spawned yet
+        own = Counter() if self._multiprocessing else Counter(fqns.values())
+        return GraphGuard(fqns, lambda fqn: own[fqn], started, self.discovery_wait)
+
+    def _graph_node(self, backend: Any) -> Any:
+        """A node of the backend's context (its graph is the one the components join)."""
+        node = getattr(backend, "node", None)
+        if node is None:
+            node = self._monitor or next(iter(getattr(backend, "nodes", {}).values()), None)
+        return node
+
+    def _clash(self, backend: Any, exc: BaseException) -> Any:
+        """The NodeClashError behind a failed start, if any."""
+        from sugarcoat.launch.graph_guard import NodeClashError, clash_error
+
+        if isinstance(exc, NodeClashError):
+            return exc
+        clashes = getattr(getattr(backend, "driver", None), "clashes", None)
+        if clashes:
+            fqns = self.addresses
+            return clash_error([fqns.get(n, n) for n in clashes], fqns)
+        return None
