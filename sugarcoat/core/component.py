@@ -52,7 +52,13 @@ from .goal_policy import GoalPolicy
 from .helpers import ComponentHelpers, TopicProcessors
 from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
-from .node_init import DeferredNode, check_node_name, nodes_deferred, ros_ready
+from .node_init import (
+    DeferredNode,
+    check_node_name,
+    nodes_deferred,
+    release_state_machine,
+    ros_ready,
+)
 from .parameters import ParameterBridge
 from .ports import check_ports
 from .run_types import (
@@ -430,6 +436,7 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
             self._teardown_configured()
         except Exception as exc:  # noqa: BLE001 - destroying anyway
             self.get_logger().debug(f"teardown before destroy: {exc}")
+        release_state_machine(self)  # else the node stays in the graph until collected
         super().destroy_node()
 
     # --- helpers -------------------------------------------------------------------------

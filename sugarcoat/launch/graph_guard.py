@@ -10,8 +10,9 @@ touches anything.
 Discovery of the other participants on the domain takes time (from a few ms to seconds
 on a loaded machine): the launcher creates its ROS context first, builds its backend and
 its Monitor meanwhile, and :meth:`GraphGuard.wait_and_check` then polls the graph until
-``discovery_wait`` seconds have passed since the context was created (a clash seen
-earlier ends the wait at once); the check is repeated right before the first transition.
+``discovery_wait`` seconds have passed since the context was created (once every
+clashing node is seen, the wait ends at once); that check runs right before the first
+transition.
 In processes mode the :class:`~sugarcoat.launch.lifecycle_driver.RemoteDriver` also
 checks before every request that exactly one server answers the name (see
 :func:`count_nodes`), and trusts a ``ComponentStatus`` only from the process it spawned.
@@ -45,7 +46,8 @@ __all__ = [
 DEFAULT_DISCOVERY_WAIT = 1.0
 #: the longest wait the environment may ask for
 MAX_DISCOVERY_WAIT = 30.0
-#: seconds the guard keeps looking for more clashing nodes once it found one
+#: seconds the guard keeps looking for more clashing nodes once it found one (at least;
+#: and until the discovery wait is over)
 GATHER_S = 0.5
 #: seconds a killed process's nodes stay in the graph (Fast DDS's default lease, measured)
 GHOST_LEASE_S = 20.0
@@ -124,13 +126,14 @@ class GraphGuard:
         """Poll the graph until ``wait`` s after ``started`` (at once when passed).
 
         Raises:
-            NodeClashError: a clash, as soon as it is seen.
+            NodeClashError: a clash, once every clashing node was found or the wait is
+                over (at least :data:`GATHER_S` s after the first was seen).
         """
         deadline = self.started + self.wait
         while True:
             found = self.clashes(node)
-            if found:  # the other system's nodes come in one by one: gather a little
-                until = min(deadline, time.monotonic() + GATHER_S)
+            if found:  # the other system's nodes come in one by one: gather them all
+                until = max(deadline, time.monotonic() + GATHER_S)
                 while time.monotonic() < until and len(found) < len(set(self.fqns.values())):
                     time.sleep(period)
                     found = sorted(set(found) | set(self.clashes(node)))

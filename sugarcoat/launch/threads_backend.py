@@ -17,6 +17,7 @@ import time
 from concurrent.futures import Future
 from typing import Any
 
+from sugarcoat.core.node_init import release_state_machine
 from sugarcoat.errors import LaunchError, SugarcoatError
 from sugarcoat.launch.description import ComponentSpec
 from sugarcoat.launch.executors import ExecutorPool
@@ -199,7 +200,7 @@ class ThreadsBackend:
         self.driver.close()
         if joined:
             for node in list(self.nodes.values()) + self.extra_nodes:
-                _release_state_machine(node)
+                release_state_machine(node)
                 try:
                     node.destroy_node()
                 except Exception:  # noqa: S110 - already destroyed
@@ -236,16 +237,3 @@ class ThreadsBackend:
                 errors=self.pool.errors.get(name, 0),
             )
         return out
-
-
-def _release_state_machine(node: Any) -> None:
-    """Let a lifecycle node really go: rclpy's state machine keeps the node's handle in
-    use, so ``destroy_node()`` alone leaves it in the ROS graph (a ghost another launcher
-    of the same names would take for a running system) until garbage collection."""
-    machine = getattr(node, "_state_machine", None)
-    release = getattr(machine, "destroy_when_not_in_use", None)
-    if callable(release):
-        try:
-            release()
-        except Exception:  # noqa: S110 - already destroyed
-            pass
