@@ -11,8 +11,9 @@ Discovery of the other participants on the domain takes time (from a few ms to s
 on a loaded machine): the launcher creates its ROS context first, builds its backend and
 its Monitor meanwhile, and :meth:`GraphGuard.wait_and_check` then polls the graph until
 ``discovery_wait`` seconds have passed since the context was created (once every
-clashing node is seen, the wait ends at once); that check runs right before the first
-transition.
+clashing node is seen, the wait ends at once; on a domain where nothing but this
+launcher's own nodes was discovered after :data:`QUIET_S` s, too); that check runs right
+before the first transition.
 In processes mode the :class:`~sugarcoat.launch.lifecycle_driver.RemoteDriver` also
 checks before every request that exactly one server answers the name (see
 :func:`count_nodes`), and trusts a ``ComponentStatus`` only from the process it spawned.
@@ -35,6 +36,7 @@ __all__ = [
     "DEFAULT_DISCOVERY_WAIT",
     "GATHER_S",
     "GHOST_LEASE_S",
+    "QUIET_S",
     "MAX_DISCOVERY_WAIT",
     "discovery_wait",
     "graph_counts",
@@ -49,6 +51,8 @@ MAX_DISCOVERY_WAIT = 30.0
 #: seconds the guard keeps looking for more clashing nodes once it found one (at least;
 #: and until the discovery wait is over)
 GATHER_S = 0.5
+#: seconds after which a domain where no other node was discovered ends the wait
+QUIET_S = 0.25
 #: seconds a killed process's nodes stay in the graph (Fast DDS's default lease, measured)
 GHOST_LEASE_S = 20.0
 #: environment variable overriding :data:`DEFAULT_DISCOVERY_WAIT` (seconds)
@@ -104,11 +108,19 @@ class GraphGuard:
     """
 
     def __init__(self, fqns: Mapping[str, str], own: Callable[[str], int],
-                 started: float, wait: float) -> None:
+                 started: float, wait: float,
+                 infrastructure: Callable[[str], bool] | None = None) -> None:
         self.fqns = dict(fqns)
         self.own = own
         self.started = started
         self.wait = wait
+        self.infrastructure = infrastructure or (lambda _fqn: False)
+
+    def quiet(self, node: Any) -> bool:
+        """True when the graph holds nothing but this launcher's own nodes (its
+        components and its infrastructure: Monitor, control plane, launcher node)."""
+        ours = set(self.fqns.values())
+        return all(fqn in ours or self.infrastructure(fqn) for fqn in graph_counts(node))
 
     def clashes(self, node: Any) -> list[str]:
         """The fully qualified names with more nodes in the graph than this launcher's."""
@@ -141,6 +153,8 @@ class GraphGuard:
             now = time.monotonic()
             if now >= deadline or (abort is not None and abort()):
                 return
+            if now >= self.started + QUIET_S and self.quiet(node):
+                return  # nobody else on the domain by now: no one to clash with
             time.sleep(min(period, deadline - now))
 
 

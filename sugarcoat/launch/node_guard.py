@@ -45,7 +45,13 @@ class NodeGuarding:
         fqns = self.addresses
         # threads mode: our nodes are in the graph already; processes: none spawned yet
         own = Counter() if self._multiprocessing else Counter(fqns.values())
-        return GraphGuard(fqns, lambda fqn: own[fqn], started, self.discovery_wait)
+        mine = (f"/{self.name}_monitor_{self._suffix}", f"/{self.name}_launcher_{self._suffix}")
+        control = f"/_sugar_{self.name}_"
+
+        def infrastructure(fqn: str) -> bool:  # this launcher's own Monitor, node, server
+            return fqn.endswith(mine) or fqn.startswith(control)
+        return GraphGuard(fqns, lambda fqn: own[fqn], started, self.discovery_wait,
+                          infrastructure)
 
     def _graph_node(self, backend: Any) -> Any:
         """A node of the backend's context (its graph is the one the components join)."""
