@@ -12,8 +12,12 @@ on a loaded machine): the launcher creates its ROS context first, builds its bac
 its Monitor meanwhile, and :meth:`GraphGuard.wait_and_check` then polls the graph until
 ``discovery_wait`` seconds have passed since the context was created (once every
 clashing node is seen, the wait ends at once; on a domain where nothing but this
-launcher's own nodes was discovered after :data:`QUIET_S` s, too); that check runs right
-before the first transition.
+launcher's own nodes was discovered after :data:`QUIET_S` s, too, unless the wait was
+given explicitly: then it is waited out); that check runs right
+before the first transition. A participant whose first announcements were missed (a
+loaded machine) is found at its next periodic one, seconds later: until
+:data:`LATE_WATCH_S` s after the context the launcher keeps looking, and a clash found
+then shuts it down with the same error (exit 1) — only its own nodes were transitioned.
 In processes mode the :class:`~sugarcoat.launch.lifecycle_driver.RemoteDriver` also
 checks before every request that exactly one server answers the name (see
 :func:`count_nodes`), and trusts a ``ComponentStatus`` only from the process it spawned.
@@ -37,6 +41,7 @@ __all__ = [
     "GATHER_S",
     "GHOST_LEASE_S",
     "QUIET_S",
+    "LATE_WATCH_S",
     "MAX_DISCOVERY_WAIT",
     "discovery_wait",
     "graph_counts",
@@ -53,6 +58,8 @@ MAX_DISCOVERY_WAIT = 30.0
 GATHER_S = 0.5
 #: seconds after which a domain where no other node was discovered ends the wait
 QUIET_S = 0.25
+#: seconds after the context during which a clash found late still shuts the system down
+LATE_WATCH_S = 5.0
 #: seconds a killed process's nodes stay in the graph (Fast DDS's default lease, measured)
 GHOST_LEASE_S = 20.0
 #: environment variable overriding :data:`DEFAULT_DISCOVERY_WAIT` (seconds)
@@ -105,11 +112,17 @@ class GraphGuard:
             (threads mode: 1 each once built; processes mode: 0 before the spawn).
         started: ``time.monotonic()`` when the launcher's context was created.
         wait: the discovery wait (s), see :func:`discovery_wait`.
+        infrastructure: True for this launcher's own other nodes (Monitor, control plane).
+        quiet_after: end the wait this long after ``started`` when nothing but this
+            launcher's nodes is in the graph (None: always wait ``wait`` s, as when the
+            wait is given explicitly).
     """
 
     def __init__(self, fqns: Mapping[str, str], own: Callable[[str], int],
                  started: float, wait: float,
-                 infrastructure: Callable[[str], bool] | None = None) -> None:
+                 infrastructure: Callable[[str], bool] | None = None,
+                 quiet_after: float | None = QUIET_S) -> None:
+        self.quiet_after = quiet_after
         self.fqns = dict(fqns)
         self.own = own
         self.started = started
@@ -153,7 +166,8 @@ class GraphGuard:
             now = time.monotonic()
             if now >= deadline or (abort is not None and abort()):
                 return
-            if now >= self.started + QUIET_S and self.quiet(node):
+            if self.quiet_after is not None and now >= self.started + self.quiet_after \
+                    and self.quiet(node):
                 return  # nobody else on the domain by now: no one to clash with
             time.sleep(min(period, deadline - now))
 

@@ -117,6 +117,9 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         from sugarcoat.launch.graph_guard import discovery_wait as _discovery_wait
 
         self.discovery_wait = _discovery_wait(discovery_wait)
+        #: an explicit wait (argument or environment) is waited out even on a quiet domain
+        self.discovery_exact = discovery_wait is not None or bool(
+            os.environ.get("SUGARCOAT_DISCOVERY_WAIT"))
         self._control: Any = None
         self._run_lock: Any = None
         self.transport = transport
@@ -201,6 +204,8 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
             self.activation_times = backend.start(
                 graph, list(self._to_activate), self.activation_timeout,
                 abort=self._abort_check)
+            if not self._multiprocessing:  # processes: the RemoteDriver checks every request
+                self._watch_late_clashes(guard, self._graph_node(backend))
             if self._control is not None:
                 self._control.set_phase("running")
         except BaseException as exc:
@@ -345,8 +350,10 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
             gave_up = list(backend.gave_up) if backend is not None else []
             reason = "escalated" if self._escalated.is_set() else (
                 "signal" if self._stop_signal is not None else "stopped")
+            if self.late_clash is not None:
+                reason = "node clash"
             self._result = LaunchResult(
-                exit_code=0,
+                exit_code=0 if self.late_clash is None else 1,
                 reason=reason,
                 signal=self._stop_signal,
                 gave_up=gave_up,

@@ -7,6 +7,9 @@ refuses to start when the graph already holds nodes of those names.
 
 from __future__ import annotations
 
+import logging
+import threading
+import time
 from typing import Any
 
 from sugarcoat.launch.declaration import _name_of
@@ -14,6 +17,8 @@ from sugarcoat.launch.description import ComponentSpec
 from sugarcoat.protocol.address import ComponentAddress, address_of
 
 __all__ = ["NodeGuarding"]
+
+_log = logging.getLogger("sugarcoat.launch")
 
 
 class NodeGuarding:
@@ -40,7 +45,7 @@ class NodeGuarding:
         """The guard against nodes of the same names (see :mod:`..graph_guard`)."""
         from collections import Counter
 
-        from sugarcoat.launch.graph_guard import GraphGuard
+        from sugarcoat.launch.graph_guard import QUIET_S, GraphGuard
 
         fqns = self.addresses
         # threads mode: our nodes are in the graph already; processes: none spawned yet
@@ -51,7 +56,7 @@ class NodeGuarding:
         def infrastructure(fqn: str) -> bool:  # this launcher's own Monitor, node, server
             return fqn.endswith(mine) or fqn.startswith(control)
         return GraphGuard(fqns, lambda fqn: own[fqn], started, self.discovery_wait,
-                          infrastructure)
+                          infrastructure, None if self.discovery_exact else QUIET_S)
 
     def _graph_node(self, backend: Any) -> Any:
         """A node of the backend's context (its graph is the one the components join)."""
@@ -71,3 +76,33 @@ class NodeGuarding:
             fqns = self.addresses
             return clash_error([fqns.get(n, n) for n in clashes], fqns)
         return None
+
+    #: the clash found after the start (the system was then shut down, exit code 1)
+    late_clash: Any = None
+
+    def _watch_late_clashes(self, guard: Any, node: Any) -> None:
+        """Keep looking for nodes of the same names until :data:`LATE_WATCH_S` after the
+        context (a participant whose announcements were missed is discovered at its next
+        periodic one, seconds later): on a clash, shut the system down with the error
+        (exit code 1). Only this launcher's own nodes were transitioned meanwhile (threads
+        mode; in processes mode the RemoteDriver refuses every request to a shared name)."""
+        from sugarcoat.launch.graph_guard import GATHER_S, LATE_WATCH_S, clash_error
+
+        def watch() -> None:
+            while time.monotonic() < guard.started + max(LATE_WATCH_S, guard.wait):
+                if self._stop_requested.wait(0.1):
+                    return
+                try:
+                    found = guard.clashes(node)
+                except Exception:  # noqa: BLE001 - the node is being destroyed
+                    return
+                if found:  # gather the others a moment
+                    until = time.monotonic() + GATHER_S
+                    while time.monotonic() < until and not self._stop_requested.wait(0.05):
+                        found = sorted(set(found) | set(guard.clashes(node)))
+                    self.late_clash = clash_error(found, guard.fqns)
+                    _log.error("%s", self.late_clash)
+                    self.request_shutdown()
+                    return
+
+        threading.Thread(target=watch, name="sugar-node-guard", daemon=True).start()

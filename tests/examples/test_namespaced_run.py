@@ -60,10 +60,10 @@ def test_included_twice_runs_as_namespaced_nodes(mode: str) -> None:
             graph.update(observer.node.get_node_names_and_namespaces())
             return NODES <= graph
         in_graph = wait_until(nodes_seen, 20.0)
-        done = _sugar("status", "packs", "--format", "json")
+        done = _sugar("status", "packs", "--format", "json", "--timeout", "30")
         if done.returncode == 0:
             status = json.loads(done.stdout)
-        restart = _sugar("restart", "packs", "/rear/battery")
+        restart = _sugar("restart", "packs", "/rear/battery", "--timeout", "30")
     finally:
         if proc.poll() is None:
             proc.send_signal(signal.SIGINT)

@@ -88,8 +88,9 @@ class _Watch:
 def _second(mode: str, timeout: float = 60.0) -> tuple[subprocess.CompletedProcess[str], float]:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), env.get("PYTHONPATH")]))
-    # long enough for discovery on a loaded machine (a clash seen earlier ends it at once)
-    env["SUGARCOAT_DISCOVERY_WAIT"] = "10"
+    # an explicit wait is waited out (no quiet-domain shortcut): long enough for discovery
+    # on a loaded machine; the clash ends it as soon as every clashing node is seen
+    env["SUGARCOAT_DISCOVERY_WAIT"] = "20"
     t0 = time.monotonic()
     done = subprocess.run([SUGAR, "run", str(SYSTEMS / "clash_second.yaml"), "--no-live",
                            "--mode", mode, "--duration", "30"],
@@ -98,8 +99,8 @@ def _second(mode: str, timeout: float = 60.0) -> tuple[subprocess.CompletedProce
 
 
 def _status(system: str) -> dict[str, dict[str, Any]]:
-    done = subprocess.run([SUGAR, "status", system, "--format", "json"], capture_output=True,
-                          text=True, timeout=30)
+    done = subprocess.run([SUGAR, "status", system, "--format", "json", "--timeout", "30"],
+                          capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stdout + done.stderr
     data = json.loads(done.stdout)
     return {c["name"]: c for h in data["hosts"].values() for c in h["components"]}
@@ -124,7 +125,7 @@ def test_another_system_with_the_same_node_names_is_refused(first_mode: str,
     first = SystemRun("clash_first.yaml", first_mode, FIRST)
     watch = _Watch()
     try:
-        assert wait_until(lambda: watch.sees({("battery", "/"), ("driver", "/")}), 20.0)
+        assert wait_until(lambda: watch.sees({("battery", "/"), ("driver", "/")}), 60.0)
         before = _status("clash_first")
         mark = len(first.output())
         done, took = _second(second_mode)
@@ -137,7 +138,8 @@ def test_another_system_with_the_same_node_names_is_refused(first_mode: str,
             n: ("active", "healthy", r["pid"], 0) for n, r in before.items()}
         assert first.proc.poll() is None
         assert all(first.pid_of(n) == before[n]["pid"] for n in FIRST)
-        assert "warn" not in first.output()[mark:].lower(), first.output()[mark:]
+        late = first.output()[mark:]
+        assert "warn" not in late.lower() and "[status]" not in late, late  # no change at all
     finally:
         watch.close()
         first.close()
