@@ -356,12 +356,17 @@ class Checker(ActionChecks):
             node = _m(comp).get("node")
             node = node if isinstance(node, str) else key
             first = seen.setdefault(node, key)
-            if first != key:
-                where = ("components", key, "node") if "node" in _m(comp) else \
-                    ("components", key)
-                self.error(where, f"components '{first}' and '{key}' are both the ROS node "
-                           f"'{node}'", "give one another `node` (or include it under "
-                           "another namespace)", key="node" not in _m(comp))
+            if first == key:
+                continue
+            # reported where a `node` is written (an include's is made, not written)
+            locs = getattr(self.doc, "locs", {}) or {}
+            at = first if ("components", first, "node") in locs and \
+                ("components", key, "node") not in locs else key
+            where = ("components", at, "node") if ("components", at, "node") in locs \
+                else ("components", at)
+            self.error(where, f"components '{first}' and '{key}' are both the ROS node "
+                       f"'{node}'", "give one another `node` (or include it under "
+                       "another namespace)", key=len(where) == 2)
 
     def check_cycles(self) -> None:
         """Report each ``depends_on`` cycle once (iterative DFS)."""

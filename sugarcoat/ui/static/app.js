@@ -110,8 +110,12 @@
       + ` · ${first.phase} · ${first.file}` : "";
     body.replaceChildren();
     for (const c of comps(name)) {
-      const row = el("tr", {"data-component": c.name, "data-state": c.lifecycle_state},
-        el("td", {text: c.name}),
+      // a node not named as its component (an included front_battery is /front/battery)
+      const node = c.node && c.node.split("/").pop() !== c.name ? c.node : "";
+      const row = el("tr", {"data-component": c.name, "data-state": c.lifecycle_state,
+                            "data-node": c.node || ""},
+        node ? el("td", {}, c.name, el("span", {class: "node", text: " " + node}))
+          : el("td", {text: c.name}),
         el("td", {class: "state"}, el("span", {class: "badge s-" + c.lifecycle_state,
           text: c.lifecycle_state})),
         el("td", {class: "health " + (c.health === "healthy" ? "h-healthy" : "h-bad"),
