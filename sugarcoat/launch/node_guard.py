@@ -24,10 +24,19 @@ _log = logging.getLogger("sugarcoat.launch")
 class NodeGuarding:
     """Addresses of the launcher's components; the node-name guard of its start."""
 
+    #: ``{component: fqn}`` of the system's components another host runs (set by the
+    #: system's build): the Monitor addresses them too; the guard does not look for them
+    remote_addresses: dict[str, str] | None = None
+
     @property
     def addresses(self) -> dict[str, str]:
         """``{component: its node's fully qualified name}`` (``front_battery`` →
-        ``/front/battery``; see :mod:`sugarcoat.protocol.address`)."""
+        ``/front/battery``; see :mod:`sugarcoat.protocol.address`), other hosts' too."""
+        return {**(self.remote_addresses or {}), **self.local_addresses}
+
+    @property
+    def local_addresses(self) -> dict[str, str]:
+        """The addresses of the components this launcher runs."""
         out = {}
         for comp in self._components:
             if isinstance(comp, ComponentSpec):
@@ -47,7 +56,7 @@ class NodeGuarding:
 
         from sugarcoat.launch.graph_guard import QUIET_S, GraphGuard
 
-        fqns = self.addresses
+        fqns = self.local_addresses
         # threads mode: our nodes are in the graph already; processes: none spawned yet
         own = Counter() if self._multiprocessing else Counter(fqns.values())
         mine = (f"/{self.name}_monitor_{self._suffix}", f"/{self.name}_launcher_{self._suffix}")
@@ -73,7 +82,7 @@ class NodeGuarding:
             return exc
         clashes = getattr(getattr(backend, "driver", None), "clashes", None)
         if clashes:
-            fqns = self.addresses
+            fqns = self.local_addresses
             return clash_error([fqns.get(n, n) for n in clashes], fqns)
         return None
 

@@ -500,6 +500,10 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
             desc.events = hosted[cp.name]
         desc.fallbacks_obj = _launcher_giveup(comp, topics)
         components.append(desc)
+    local = {c.name for c in plan.components}
+    launcher.remote_addresses = {  # another host's components, addressed by the Monitor
+        key: comp.address(model.launch.namespace).fqn
+        for key, comp in model.components.items() if key not in local}
     launcher.add_pkg(
         components,
         multiprocessing=plan.mode == "processes",
