@@ -52,15 +52,10 @@ from .goal_policy import GoalPolicy
 from .helpers import ComponentHelpers, TopicProcessors
 from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
-from .node_init import (
-    DeferredNode,
-    check_node_name,
-    nodes_deferred,
-    release_state_machine,
-    ros_ready,
-)
+from .node_init import DeferredNode, check_node_name, nodes_deferred, ros_ready
 from .parameters import ParameterBridge
 from .ports import check_ports
+from .rclpy_adapter import release_state_machine
 from .run_types import (
     ComponentRunType,
     RunTypeAttribute,

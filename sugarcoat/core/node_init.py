@@ -33,7 +33,7 @@ from sugarcoat.errors import ComponentError
 
 __all__ = [
     "DeferredNode", "NodeNotCreatedError", "ros_ready", "check_node_name", "deferring_nodes",
-    "nodes_deferred", "release_state_machine",
+    "nodes_deferred",
 ]
 
 _NODE_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
@@ -234,17 +234,3 @@ class DeferredNode:
         if self.__dict__.get("_node_state") == "destroyed":
             return State.PRIMARY_STATE_FINALIZED
         return State.PRIMARY_STATE_UNCONFIGURED
-
-
-def release_state_machine(node: Any) -> None:
-    """Let a lifecycle node really go when it is destroyed: rclpy's state machine keeps the
-    node's handle in use, so ``destroy_node()`` alone leaves the node in the ROS graph (a
-    ghost, until garbage collection, that another launcher of the same names would take
-    for a running system). Call it right before ``destroy_node()``."""
-    machine = getattr(node, "_state_machine", None)
-    release = getattr(machine, "destroy_when_not_in_use", None)
-    if callable(release):
-        try:
-            release()
-        except Exception:  # noqa: S110 - already destroyed
-            pass

@@ -12,7 +12,11 @@ needs in-process, without a service round trip to itself:
 * **the ``change_state`` service callback** — ``_LifecycleNodeMixin__on_change_state`` and
   the service object ``_service_change_state``: an invalid request must be answered with
   ``success=False`` instead of letting rcl's error escape from spin (docs gotcha 2), so
-  Sugarcoat wraps that callback.
+  Sugarcoat wraps that callback;
+* **letting a destroyed lifecycle node leave the graph** — the state machine
+  ``_state_machine`` keeps the node's handle in use, so ``destroy_node()`` alone leaves the
+  node in the ROS graph until garbage collection (a ghost another launcher of the same
+  names would take for a running system): :func:`release_state_machine` first.
 
 These names may change with rclpy; keeping them here means one module to fix (and
 ``tests/core/test_rclpy_adapter.py`` checks that nothing else in the package uses them).
@@ -27,6 +31,7 @@ __all__ = [
     "change_state",
     "current_state",
     "has_lifecycle",
+    "release_state_machine",
     "state_label",
     "state_label_or",
     "wrap_change_state_service",
@@ -82,3 +87,15 @@ def wrap_change_state_service(node: Any,
     service = getattr(node, "_service_change_state", None)
     if service is not None:
         service.callback = wrap(original)
+
+
+def release_state_machine(node: Any) -> None:
+    """Destroy a lifecycle node's state machine (call it right before ``destroy_node()``)
+    so that the node really leaves the ROS graph; a no-op for other nodes."""
+    machine = getattr(node, "_state_machine", None)
+    release = getattr(machine, "destroy_when_not_in_use", None)
+    if callable(release):
+        try:
+            release()
+        except Exception:  # noqa: S110 - already destroyed
+            pass

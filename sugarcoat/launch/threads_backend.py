@@ -17,7 +17,7 @@ import time
 from concurrent.futures import Future
 from typing import Any
 
-from sugarcoat.core.node_init import release_state_machine
+from sugarcoat.core.rclpy_adapter import release_state_machine
 from sugarcoat.errors import LaunchError, SugarcoatError
 from sugarcoat.launch.description import ComponentSpec
 from sugarcoat.launch.executors import ExecutorPool
