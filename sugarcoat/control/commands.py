@@ -43,6 +43,13 @@ LIFECYCLE_TIMEOUT = 30.0
 CALL_TIMEOUT = 10.0
 
 
+def _hosted(component: Any) -> list[tuple[Any, Any]]:
+    """The events a live BaseComponent hosts ([] for a description or another node)."""
+    from sugarcoat.core.component import BaseComponent
+
+    return component.hosted_events if isinstance(component, BaseComponent) else []
+
+
 @dataclass(frozen=True)
 class CommandResult:
     """The answer of one command: ``ok``, the result as JSON, or why it failed."""
@@ -102,7 +109,7 @@ class Commands:
         out: dict[str, str] = {}
         backend = self.launcher.backend
         nodes = getattr(backend, "nodes", None)
-        for comp in getattr(self.launcher, "_components", []):
+        for comp in self.launcher.components:
             specs = getattr(comp, "events", None)
             if isinstance(specs, list):  # a ComponentSpec
                 for item in specs:
@@ -110,11 +117,10 @@ class Commands:
                         else None
                     if name:
                         out[str(name)] = comp.name
-            pairs = getattr(comp, "_event_actions", None)
-            for event, _acts in pairs if isinstance(pairs, list) else []:
+            for event, _acts in _hosted(comp):
                 out[str(event.name)] = comp.get_name()
         for name, node in (nodes or {}).items():
-            for event, _acts in getattr(node, "_event_actions", []) or []:
+            for event, _acts in _hosted(node):
                 out.setdefault(str(event.name), name)
         return out
 

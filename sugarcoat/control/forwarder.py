@@ -53,8 +53,7 @@ class HostedFirings:
     def _on_trigger(self, req: Any, resp: Any) -> Any:
         """Fire the hosted event ``req.target`` (queued: never blocks the executor)."""
         name = req.target[:MAX_TARGET]
-        watcher = getattr(self._node, "_event_watcher", None)
-        resp.success = watcher is not None and watcher.fire(name)
+        resp.success = self._node.fire_hosted_event(name)
         if resp.success:
             resp.result_json = '{"event": %s, "run_by": %s}' % (  # noqa: UP031 - JSON
                 _quote(name), _quote(self._node.get_name()))

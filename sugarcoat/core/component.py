@@ -300,6 +300,17 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
         """Host ``event`` → ``actions`` in this component (watched while active)."""
         self._event_actions.append((event, actions))
 
+    @property
+    def hosted_events(self) -> list[tuple[Any, Any]]:
+        """The ``(event, actions)`` pairs this component hosts (:meth:`add_event_actions`)."""
+        return list(self._event_actions)
+
+    def fire_hosted_event(self, name: str) -> bool:
+        """Fire hosted event ``name`` now (its actions queued); False when it is not
+        watched (unknown, or the component is not active)."""
+        watcher = self._event_watcher
+        return watcher is not None and bool(watcher.fire(name))
+
     # --- lifecycle -----------------------------------------------------------------------
     @property
     def transition_retry(self) -> TransitionRetry:

@@ -116,7 +116,7 @@ def _events_executor() -> Any:
 def _forward_firings(node: Any) -> Any:
     """Publish the firings of the events the component hosts to the launcher's control
     plane (None when it hosts none)."""
-    if not getattr(node, "_event_actions", None):
+    if not getattr(node, "hosted_events", None):  # a BaseComponent hosting events
         return None
     try:
         from sugarcoat.control.forwarder import HostedFirings

@@ -467,6 +467,12 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         return {n: i.pid for n, i in self.status().items()}
 
     @property
+    def components(self) -> list[Any]:
+        """The components added (live nodes or descriptions; after a processes-mode
+        start, their descriptions)."""
+        return list(self._components)
+
+    @property
     def monitor(self) -> Any:
         """The Monitor node (None before start or when unavailable)."""
         return self._monitor

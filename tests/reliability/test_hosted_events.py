@@ -32,7 +32,7 @@ def test_events_survive_the_json_description() -> None:
 def test_build_attaches_the_hosted_events(ros_context) -> None:
     node = _spec().build(context=ros_context)
     try:
-        ((event, actions),) = node._event_actions
+        ((event, actions),) = node.hosted_events
         assert event.name == "go"
         assert [a.name for a in actions] == ["hosted_sink.ping"]
         assert actions[0]() is True
@@ -75,11 +75,11 @@ def test_hosted_live_value_by_topic_key(ros_context, tmp_path) -> None:
     result = validate_file(path)
     assert result.ok(), [d.to_text() for d in result.diagnostics]
     built = build_launcher(result.model, mode="threads")
-    (spec,) = built.launcher._components
+    (spec,) = built.launcher.components
     assert spec.events, "refill is hosted by battery"
     node = ComponentSpec.from_json(spec.to_json()).build(context=ros_context)
     try:
-        ((event, actions),) = node._event_actions
+        ((event, actions),) = node.hosted_events
         assert actions[0]({"/hosted_battery_level": Float32(data=42.0)}) is True
         assert node.level == pytest.approx(42.0)
     finally:
