@@ -20,7 +20,9 @@ __all__ = [
     "Timeout",
     "SystemArg",
     "client_session",
+    "follow_option",
     "pick_system",
+    "system_session",
     "status_table",
     "uptime",
     "firing_line",
@@ -73,6 +75,19 @@ def pick_system(client: Any, system: str | None, timeout: float) -> str:
         fail(f"no running system on this ROS domain within {timeout:g} s", code=EXIT_USAGE)
     fail(f"{len(found)} systems run: {', '.join(sorted(found))}; name one",
          code=EXIT_USAGE)
+
+
+@contextlib.contextmanager
+def system_session(system: str | None, timeout: float) -> Iterator[tuple[Any, str]]:
+    """``(client, system name)`` of a verb on one running system (:func:`client_session`
+    and :func:`pick_system`)."""
+    with client_session() as client:
+        yield client, pick_system(client, system, timeout)
+
+
+def follow_option(help_text: str) -> Any:
+    """The ``--follow/-F`` option of a verb that can keep printing (Ctrl-C ends)."""
+    return typer.Option("--follow", "-F", help=help_text)
 
 
 def uptime(start: float, now: float | None = None) -> str:

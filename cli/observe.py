@@ -25,8 +25,9 @@ from sugarcoat.cli._control import (
     Timeout,
     client_session,
     firing_line,
-    pick_system,
+    follow_option,
     status_table,
+    system_session,
     uptime,
 )
 from sugarcoat.cli._output import OutputFormat, console
@@ -102,8 +103,7 @@ def status(
     timeout: Timeout = 5.0,
 ) -> None:
     """Show the component table of a running system."""
-    with client_session() as client:
-        name = pick_system(client, system, timeout)
+    with system_session(system, timeout) as (client, name):
         states = client.state(name, timeout)
         if not watch:
             _print_status(name, states, fmt)
@@ -136,14 +136,12 @@ def events(
                                       help="show the last N firings (0: all kept)")] = 20,
     event: Annotated[str | None, typer.Option("--event", "-e",
                                               help="only this event")] = None,
-    follow: Annotated[bool, typer.Option("--follow", "-F",
-                                         help="then print new firings as they come")] = False,
+    follow: Annotated[bool, follow_option("then print new firings as they come")] = False,
     fmt: Format = OutputFormat.text,
     timeout: Timeout = 5.0,
 ) -> None:
     """Show the firings of a running system (values and action outcomes)."""
-    with client_session() as client:
-        name = pick_system(client, system, timeout)
+    with system_session(system, timeout) as (client, name):
         seen: set[tuple[Any, ...]] = set()
         lock = threading.Lock()
         buffered: list[dict[str, Any]] = []
@@ -228,14 +226,12 @@ def logs(
     system: SystemArg = None,
     component: Annotated[str | None, typer.Argument(
         help="only this component's lines", metavar="COMPONENT", show_default=False)] = None,
-    follow: Annotated[bool, typer.Option("--follow", "-F",
-                                         help="keep printing new lines")] = False,
+    follow: Annotated[bool, follow_option("keep printing new lines")] = False,
     fmt: Format = OutputFormat.text,
     timeout: Timeout = 5.0,
 ) -> None:
     """Show the log lines of a running system's nodes (from /rosout)."""
-    with client_session() as client:
-        name = pick_system(client, system, timeout)
+    with system_session(system, timeout) as (client, name):
         states = client.state(name, timeout)
         wanted = _node_filter(name, states, component)
         lines: list[dict[str, Any]] = []

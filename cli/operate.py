@@ -19,7 +19,7 @@ import json
 from typing import Annotated, Any
 
 import typer
-from sugarcoat.cli._control import Timeout, client_session
+from sugarcoat.cli._control import Timeout, system_session
 from sugarcoat.cli._output import EXIT_USAGE, OutputFormat, fail
 
 __all__ = ["register"]
@@ -33,10 +33,7 @@ Format = Annotated[OutputFormat, typer.Option("--format", "-f", help="text or js
 
 def _run(system: str, verb: str, target: str, args: Any, timeout: float,
          fmt: OutputFormat, done: str) -> None:
-    from sugarcoat.cli._control import pick_system
-
-    with client_session() as client:
-        name = pick_system(client, system, timeout)
+    with system_session(system, timeout) as (client, name):
         result = client.command(name, verb, target, args, timeout=timeout)
     if fmt is OutputFormat.json:
         print(json.dumps({"ok": True, "result": result}, default=str))
