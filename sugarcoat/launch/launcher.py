@@ -310,27 +310,28 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         self._consumer.start()
 
     def _handle_lifecycle(self, event: Any) -> None:
+        component = self.component_key(event.component)  # a node's fqn names it too
         wait = (event.payload or {}).get("wait_time") if event.kind == "restart" else None
         if wait:
             try:  # the same bound as the component's own restart (a peer may emit it too)
                 wait = check_seconds(wait, what="restart wait_time", maximum=MAX_WAIT_S)
             except LimitError as exc:
-                _log.error("restart of %s refused: %s", event.component, exc)
+                _log.error("restart of %s refused: %s", component, exc)
                 return
         backend = self._backend
-        if backend is None or event.component not in (self._graph.names if self._graph else []):
+        if backend is None or component not in (self._graph.names if self._graph else []):
             if self._share is not None and self._share.remote_lifecycle(
-                    event.component, event.kind, wait or 0.0):
+                    component, event.kind, wait or 0.0):
                 return
             _log.warning("internal event for unknown component: %r", event)
             return
         if wait:
-            fut = backend.request(event.component, event.kind, wait_time=wait)
+            fut = backend.request(component, event.kind, wait_time=wait)
         else:
-            fut = backend.request(event.component, event.kind)
+            fut = backend.request(component, event.kind)
         fut.add_done_callback(
             lambda f: f.exception() is None and f.result()
-            or _log.error("%s of %s failed", event.kind, event.component)
+            or _log.error("%s of %s failed", event.kind, component)
         )
 
     def request_shutdown(self, signum: int | None = None) -> None:

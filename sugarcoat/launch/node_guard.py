@@ -34,6 +34,13 @@ class NodeGuarding:
         ``/front/battery``; see :mod:`sugarcoat.protocol.address`), other hosts' too."""
         return {**(self.remote_addresses or {}), **self.local_addresses}
 
+    def component_key(self, name: str) -> str:
+        """The component named ``name``: its key, or the key of the node ``name`` (an fqn,
+        as a fallback running in a namespaced component names another one)."""
+        if name.startswith("/"):
+            return next((k for k, fqn in self.addresses.items() if fqn == name), name)
+        return name
+
     @property
     def local_addresses(self) -> dict[str, str]:
         """The addresses of the components this launcher runs."""

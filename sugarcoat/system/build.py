@@ -328,10 +328,13 @@ def _alias_live(value: Any, topics: Mapping[str, Any]) -> Any:
     return value
 
 
-def _fallbacks_dict(comp: ComponentSpec, topics: Mapping[str, Any]) -> dict[str, Any] | None:
-    """The component's fallbacks in the data form of ``ComponentFallbacks.from_dict``."""
+def _fallbacks_dict(comp: ComponentSpec, topics: Mapping[str, Any],
+                    nodes: Mapping[str, str] | None = None) -> dict[str, Any] | None:
+    """The component's fallbacks in the data form of ``ComponentFallbacks.from_dict``
+    (``nodes``: ``{key: fqn}`` of the components with a ``node``)."""
     if comp.fallbacks is None:
         return None
+    nodes = nodes or {}
     out: dict[str, Any] = {}
     for level in FALLBACK_LEVELS:
         fb = getattr(comp.fallbacks, level)
@@ -348,7 +351,9 @@ def _fallbacks_dict(comp: ComponentSpec, topics: Mapping[str, Any]) -> dict[str,
                 if isinstance(topic, str) and topic in topics:
                     params["topic"] = topics[topic].to_dict()
                 if a.component and a.component != comp.name:
-                    params["component"] = a.component
+                    # from a component's own process: its node's fqn when it has a `node`
+                    # (a relative name would resolve in the calling node's namespace)
+                    params["component"] = nodes.get(a.component, a.component)
                 items.append({"action": a.action, **params})
         out[level] = {"do": items, "max_retries": fb.max_retries}
     return out
@@ -478,6 +483,8 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
                                   if "${" + k in text},
             })
 
+    nodes = {key: c.address(model.launch.namespace).fqn
+             for key, c in model.components.items() if c.node}
     components = []
     for cp in plan.components:
         comp = model.components[cp.name]
@@ -491,7 +498,7 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
                     .to_dict() for t in comp.inputs],
             outputs=[(topics[t.key] if t.key else _make_topic(inline[t.name], absolute))
                      .to_dict() for t in comp.outputs],
-            fallbacks=_fallbacks_dict(comp, topics),
+            fallbacks=_fallbacks_dict(comp, topics, nodes),
             namespace="" if addr.namespace == "/" else addr.namespace,
             config_file=_config_file(model, comp),
             kwargs={"run_type": comp.run} if comp.run != "timed" else {},

@@ -236,3 +236,43 @@ def test_the_remote_driver_believes_only_the_process_it_started(ros_context: Any
         for n in (*raws, node, peer):
             n.destroy_node()
         other.try_shutdown()
+
+
+@pytest.mark.timeout(60)
+def test_the_monitor_believes_only_the_process_running_the_component(ros_context: Any) -> None:
+    import rclpy
+    from rclpy.qos import QoSProfile
+    from sugarcoat_interfaces.msg import ComponentStatus
+
+    from sugarcoat.core.monitor import Monitor
+
+    monitor = Monitor(node_name="clash_monitor", components_names=["x"],
+                      addresses={"x": "/clash_ns/clash_mx"}, status_pid=lambda _n: 4242,
+                      eager_clients=False, context=ros_context)
+    peer = rclpy.create_node("clash_status_peer", context=ros_context)
+    ex, stop, thread = _spinning(ros_context, monitor, peer)
+    try:
+        pub = peer.create_publisher(ComponentStatus, "/clash_ns/clash_mx/status",
+                                    QoSProfile(depth=10))
+        assert wait_until(lambda: pub.get_subscription_count() > 0, 20.0)
+        state = monitor.component_status["x"]
+        for _ in range(20):  # another process's status: never believed
+            pub.publish(ComponentStatus(status=4, pid=os.getpid(), lifecycle_state=3))
+            time.sleep(0.02)
+        assert not wait_until(lambda: state.count > 0, 0.5)
+        assert wait_until(lambda: (pub.publish(ComponentStatus(status=0, pid=4242)),
+                                   state.count)[1], 20.0)
+        assert state.health == 0
+        seen = state.count
+        for _ in range(20):  # delivered (the path works), still not believed
+            pub.publish(ComponentStatus(status=4, pid=os.getpid(), lifecycle_state=3))
+            time.sleep(0.02)
+        pub.publish(ComponentStatus(status=0, pid=4242))
+        assert wait_until(lambda: state.count > seen, 20.0)
+        assert state.count <= seen + 2 and state.health == 0
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+        ex.shutdown()
+        peer.destroy_node()
+        monitor.destroy_node()

@@ -65,3 +65,18 @@ def test_a_bad_node_is_a_located_schema_error(tmp_path: Path) -> None:
     errors = validate_file(main).errors
     assert len(errors) == 1 and errors[0].path == "components.b.node", errors
     assert errors[0].line == 4
+
+
+def test_a_fallback_names_another_namespaced_component_by_its_node(tmp_path: Path) -> None:
+    from sugarcoat.system.build import _fallbacks_dict
+
+    _write(tmp_path, "part.yaml", PART + "  flaky:\n    type: demo.flaky\n    fallbacks:\n"
+           "      on_component_fail: {do: [{action: restart, component: battery}]}\n")
+    main = _write(tmp_path, "main.yaml", "version: 1\nname: n\n"
+                  "include:\n  - {file: part.yaml, namespace: front}\n")
+    model = validate_file(main).model
+    nodes = {k: c.address().fqn for k, c in model.components.items() if c.node}
+    fbs = _fallbacks_dict(model.components["front_flaky"], {}, nodes)
+    # run in the component's process, a relative name would resolve under /front
+    assert fbs["on_component_fail"]["do"] == [{"action": "restart",
+                                               "component": "/front/battery"}]
