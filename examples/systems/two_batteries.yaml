@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../../schemas/system.schema.json
 # Two battery packs from one file: parts/battery_pack.yaml included twice. Its names are
 # qualified by the namespace (front_battery, rear_level...) and its ROS names go under it
-# (/front/battery_level, /rear/battery_level). Arguments set the packs from the command
+# (/front/battery_level, /rear/battery_level; the nodes /front/battery and /rear/battery,
+# as `sugar status` shows). Arguments set the packs from the command
 # line: `sugar run examples/systems/two_batteries.yaml rear_start:=40 threshold:=30`.
 version: 1
 name: two_batteries
