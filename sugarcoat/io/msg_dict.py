@@ -30,9 +30,11 @@ from sugarcoat.io.introspection import (
     slots_of,
 )
 
-__all__ = ["MessageConversionError", "msg_from_dict", "msg_to_dict"]
+__all__ = ["FLOAT32_MAX", "MessageConversionError", "msg_from_dict", "msg_to_dict"]
 
-_FLOAT32_MAX = float(np.finfo(np.float32).max)
+#: the bound rosidl's generated setters assert for float32 fields (with
+#: ROS_PYTHON_CHECK_FIELDS=1): a hair under ``np.finfo(np.float32).max``, which they refuse
+FLOAT32_MAX = 3.402823466e38
 
 _NP_DTYPES: dict[str, type] = {
     "int8": np.int8,
@@ -177,9 +179,9 @@ def _scalar(typename: str, value: Any, path: tuple[str | int, ...]) -> Any:
             out = float(value)
         except OverflowError as exc:
             raise _fail(f"number out of range for {typename}", path, got=value) from exc
-        if typename == "float" and math.isfinite(out) and abs(out) > _FLOAT32_MAX:
+        if typename == "float" and math.isfinite(out) and abs(out) > FLOAT32_MAX:
             raise _fail("number out of range for float32", path,
-                        expected=f"|x| <= {_FLOAT32_MAX:.4g}", got=value)
+                        expected=f"|x| <= {FLOAT32_MAX:.4g}", got=value)
         return out
     if typename == "wchar":
         if isinstance(value, str) and len(value) == 1:
@@ -251,7 +253,7 @@ def _numeric(typename: str, value: Any, path: tuple[str | int, ...], fixed: bool
                         expected=f"{lo}..{hi}", got=arr[i].item())
     if arr.size and typename == "float":
         finite = np.isfinite(arr)
-        bad = np.nonzero(finite & (np.abs(np.where(finite, arr, 0)) > _FLOAT32_MAX))[0]
+        bad = np.nonzero(finite & (np.abs(np.where(finite, arr, 0)) > FLOAT32_MAX))[0]
         if bad.size:
             i = int(bad[0])
             raise _fail("number out of range for float32", path + (i,), got=arr[i].item())

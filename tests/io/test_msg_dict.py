@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import array
 import json
+import math
 
 import numpy as np
 import pytest
@@ -16,7 +17,7 @@ from std_msgs.msg import ByteMultiArray, Float32MultiArray, Header, String
 from test_msgs.msg import Arrays, BasicTypes, BoundedSequences, Strings, UnboundedSequences
 
 from sugarcoat.errors import TopicError
-from sugarcoat.io.msg_dict import MessageConversionError, msg_from_dict, msg_to_dict
+from sugarcoat.io.msg_dict import FLOAT32_MAX, MessageConversionError, msg_from_dict, msg_to_dict
 
 
 def test_nested_dict_builds_message() -> None:
@@ -238,12 +239,28 @@ _INT = {
     "int32_value": (-(2**31), 2**31 - 1), "uint32_value": (0, 2**32 - 1),
     "int64_value": (-(2**63), 2**63 - 1), "uint64_value": (0, 2**64 - 1),
 }
+#: the largest float32 within rosidl's float32 bound (FLOAT32_MAX)
+_F32_TOP = float(np.nextafter(np.float32(np.finfo(np.float32).max), np.float32(0)))
+assert _F32_TOP <= FLOAT32_MAX < float(np.finfo(np.float32).max)
+
+
+def test_float32_bound_is_rosidls() -> None:
+    """rosidl's setters refuse |x| > 3.402823466e38, a hair under the largest float32: a
+    value between the two is refused here, with the bound, not by an assertion later."""
+    assert msg_from_dict(BasicTypes, {"float32_value": _F32_TOP}).float32_value == _F32_TOP
+    with pytest.raises(MessageConversionError, match="out of range for float32"):
+        msg_from_dict(BasicTypes, {"float32_value": float(np.finfo(np.float32).max)})
+
+
 _basic = st.fixed_dictionaries(
     {name: st.integers(lo, hi) for name, (lo, hi) in _INT.items()},
     optional={
         "bool_value": st.booleans(),
         "byte_value": st.integers(0, 255),
-        "float32_value": st.floats(width=32, allow_nan=False),
+        # every float32 up to rosidl's bound (the largest float32 itself is over it)
+        "float32_value": st.one_of(
+            st.floats(width=32, min_value=-_F32_TOP, max_value=_F32_TOP),
+            st.sampled_from([math.inf, -math.inf])),
         "float64_value": st.floats(allow_nan=False),
     },
 )

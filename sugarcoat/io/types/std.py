@@ -10,7 +10,7 @@ import numpy as np
 from std_msgs import msg as std
 
 from sugarcoat.io.introspection import INT_RANGES
-from sugarcoat.io.msg_dict import MessageConversionError
+from sugarcoat.io.msg_dict import FLOAT32_MAX, MessageConversionError
 from sugarcoat.io.supported_types import SupportedType, register_type
 from sugarcoat.io.types._util import as_array
 
@@ -130,7 +130,7 @@ class Float32(_FloatType):
 
     _ros_type = std.Float32
     _python_form = 'float'
-    _max = float(np.finfo(np.float32).max)
+    _max = FLOAT32_MAX
 
 
 @register_type
