@@ -54,7 +54,7 @@ from .io_wiring import IOWiring
 from .lifecycle import LifecycleActions
 from .node_init import DeferredNode, check_node_name, nodes_deferred, ros_ready
 from .parameters import ParameterBridge
-from .ports import check_ports
+from .ports import raise_port_issues
 from .rclpy_adapter import release_state_machine
 from .run_types import (
     ComponentRunType,
@@ -153,7 +153,8 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
             self, inputs or [], outputs or [], callback_group,
             on_input=self._on_input, on_error=self._report_exception,
         )
-        self._check_ports()
+        raise_port_issues(self.get_name(), type(self).__name__, self.inputs, self.outputs,
+                          self.allowed_inputs, self.allowed_outputs)
         self._params = ParameterBridge(self, lambda: self.config, self._on_config_changed)
         self._runtime_services = ComponentServices(self, callback_group)
         self._status_pub: StatusPublisher | None = None
@@ -174,19 +175,6 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
             except Exception:
                 self._forget_node()
                 raise
-
-    def _check_ports(self) -> None:
-        """The inputs/outputs against the class's port declarations (ComponentError)."""
-        for direction, topics, ports in (("input", self.inputs, self.allowed_inputs),
-                                         ("output", self.outputs, self.allowed_outputs)):
-            names = [t.msg_type.ros_name() for t in topics]
-            for issue in check_ports(ports, names, direction):
-                where = f"{direction}s" + (f"[{issue.index}]" if issue.index is not None else "")
-                raise ComponentError(
-                    f"{self.get_name()}: {issue.message}", path=f"{self.get_name()}.{where}",
-                    expected=issue.expected, got=issue.got,
-                    hint=f"{type(self).__name__} declares its ports in {direction}s",
-                )
 
     def _node_created(self) -> None:
         """The rclpy node exists: make change_state safe, apply the log level."""

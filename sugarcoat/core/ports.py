@@ -22,7 +22,7 @@ import attrs
 
 from sugarcoat.errors import ComponentError
 
-__all__ = ["AllowedTopics", "PortIssue", "check_ports", "declared_ports"]
+__all__ = ["AllowedTopics", "PortIssue", "check_ports", "declared_ports", "raise_port_issues"]
 
 
 def _names(value: Any) -> tuple[str, ...]:
@@ -130,3 +130,23 @@ def check_ports(ports: Any, types: Sequence[str], direction: str) -> list[PortIs
                                     f"{p.number_required} topic(s) of {' | '.join(p.types)}",
                                     counts[p.key]))
     return issues
+
+
+def raise_port_issues(name: str, class_name: str, inputs: Sequence[Any],
+                      outputs: Sequence[Any], allowed_inputs: Any, allowed_outputs: Any
+                      ) -> None:
+    """A component's inputs/outputs against its class's port declarations.
+
+    Raises:
+        ComponentError: the first issue, with the port's path and the class that declares it.
+    """
+    for direction, topics, ports in (("input", inputs, allowed_inputs),
+                                     ("output", outputs, allowed_outputs)):
+        names = [t.msg_type.ros_name() for t in topics]
+        for issue in check_ports(ports, names, direction):
+            where = f"{direction}s" + (f"[{issue.index}]" if issue.index is not None else "")
+            raise ComponentError(
+                f"{name}: {issue.message}", path=f"{name}.{where}",
+                expected=issue.expected, got=issue.got,
+                hint=f"{class_name} declares its ports in {direction}s",
+            )
