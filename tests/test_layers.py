@@ -156,38 +156,32 @@ def test_the_reader_sees_every_kind_of_import(source: str, expected: set[str]) -
     assert seen == expected
 
 
-def _fresh(code: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+def _before_and_after(setup: str, attempts: list[str], register: str, after: str
+                      ) -> list[str]:
+    """In a fresh interpreter: each attempt's refusal hint, then ``after`` printed once
+    ``register`` (the higher layer) is imported."""
+    code = (f"from sugarcoat.errors import SugarcoatError\n{setup}\n"
+            f"for f in ({', '.join(f'lambda: {a}' for a in attempts)},):\n"
+            "    try:\n        f()\n    except SugarcoatError as e:\n"
+            "        print('refused:', e.hint)\n"
+            f"import {register}\nprint({after})\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=60, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.splitlines()
 
 
 def test_lower_layers_reach_higher_ones_only_through_registration() -> None:
     """io's condition sugar and core's action specs work once the layer above is imported,
     and say what to import before (no hidden import of a higher layer)."""
-    proc = _fresh(
-        "from sugarcoat.errors import SugarcoatError\n"
-        "from sugarcoat.io.topic import Topic\n"
-        "t = Topic(name='/b', msg_type='Float32')\n"
-        "for f in (lambda: t.msg, lambda: t | t):\n"
-        "    try:\n"
-        "        f()\n"
-        "    except SugarcoatError as e:\n"
-        "        print('refused:', e.hint)\n"
-        "import sugarcoat.core.condition\n"
-        "print(type(t.msg.data < 20).__name__, type(t | (t.msg.data > 1)).__name__)\n")
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.splitlines() == [
-        "refused: import sugarcoat.core (Event, Condition) before building conditions"] * 2 + [
-        "FieldCondition LogicCondition"]
-    proc = _fresh(
-        "from sugarcoat.errors import SugarcoatError\n"
-        "from sugarcoat.core.action import build_from_spec\n"
-        "try:\n"
-        "    build_from_spec('log', {'msg': 'x'})\n"
-        "except SugarcoatError as e:\n"
-        "    print('refused:', e.hint)\n"
-        "import sugarcoat.actions\n"
-        "print(build_from_spec('log', {'msg': 'x'}).name)\n")
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.splitlines() == [
-        "refused: import sugarcoat.actions (its actions register themselves)", "log"]
+    hint = "refused: import sugarcoat.core (Event, Condition) before building conditions"
+    assert _before_and_after(
+        "from sugarcoat.io.topic import Topic\nt = Topic(name='/b', msg_type='Float32')",
+        ["t.msg", "t | t"], "sugarcoat.core.condition",
+        "type(t.msg.data < 20).__name__, type(t | (t.msg.data > 1)).__name__",
+    ) == [hint, hint, "FieldCondition LogicCondition"]
+    assert _before_and_after(
+        "from sugarcoat.core.action import build_from_spec",
+        ["build_from_spec('log', {'msg': 'x'})"], "sugarcoat.actions",
+        "build_from_spec('log', {'msg': 'x'}).name",
+    ) == ["refused: import sugarcoat.actions (its actions register themselves)", "log"]
