@@ -74,7 +74,8 @@ class ProcessesBackend:
         from rclpy.node import Node
         from rclpy.signals import SignalHandlerOptions
 
-        self.transport = TransportProfile(transport, large=has_large_topics(specs))
+        self.transport = TransportProfile(transport, large=has_large_topics(specs),
+                                          children=len(specs))
         self.specs = {s.name: s for s in specs}
         self.activation_timeout = activation_timeout
         self.context = Context()
@@ -106,7 +107,8 @@ class ProcessesBackend:
             on_exit=self._on_exit,
             on_giveup=self._on_giveup,
             confirm_hang=self._confirm_hang,
-            env=self.transport.environment(),
+            env=lambda _name: self.transport.environment(
+                participant_id=self.transport.next_participant_id()),
             autostart=lambda name: "inactive",  # activate stays the launcher's call
         )
         for spec in specs:

@@ -98,7 +98,8 @@ class Supervisor:
             ``get_state`` either). Guards against heartbeats that arrive late because the
             launcher itself is starved of CPU. A stopped process (SIGSTOP, ``T`` in /proc)
             is killed without asking.
-        env: the environment of the children (default: this process's).
+        env: the environment of the children (default: this process's), or
+            ``fn(name) -> env`` asked at each spawn.
         autostart: ``fn(name) -> "active" | "inactive" | None`` asked before a *restart*
             spawns a process: the state the child brings itself to (``--autostart``), so
             that recovery does not wait for the launcher's lifecycle service calls to reach
@@ -116,7 +117,7 @@ class Supervisor:
         on_giveup: Callable[[str], None] | None = None,
         poll_period: float = 0.05,
         confirm_hang: Callable[[str], Future[bool]] | None = None,
-        env: dict[str, str] | None = None,
+        env: dict[str, str] | Callable[[str], dict[str, str]] | None = None,
         autostart: Callable[[str], str | None] | None = None,
     ) -> None:
         self.policy = policy
@@ -316,9 +317,14 @@ class Supervisor:
             argv += ["--autostart", child.autostart]
         return argv
 
+    def _child_env(self, name: str) -> dict[str, str]:
+        if callable(self._env):
+            return dict(self._env(name))
+        return dict(os.environ if self._env is None else self._env)
+
     def _spawn(self, child: ChildProcess) -> int:
         child.proc = subprocess.Popen(  # noqa: S603 - argv list, no shell
-            self._argv(child), env=dict(os.environ if self._env is None else self._env),
+            self._argv(child), env=self._child_env(child.name),
             start_new_session=True,
         )
         child.spawned_at = time.monotonic()

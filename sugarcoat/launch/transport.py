@@ -36,7 +36,7 @@ from typing import Any
 
 __all__ = [
     "TransportProfile", "applies", "profile_xml", "TRANSPORT_MODES", "LARGE_TYPES",
-    "LARGE_SEGMENT", "has_large_topics",
+    "LARGE_SEGMENT", "has_large_topics", "PARTICIPANT_IDS", "QUARANTINE",
 ]
 
 #: ``auto``: the profile above when the environment allows it, with large shared-memory
@@ -54,6 +54,35 @@ PROFILE_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
 _USER_PREFIXES = ("FASTDDS_", "FASTRTPS_", "RMW_FASTRTPS_")
 _BUFFER = 4 * 1024 * 1024
 _LOCALHOST_PEERS_RANGE = 32  # what rmw_fastrtps uses for LOCALHOST
+#: participant ids given to the children (1..this: within the LOCALHOST probe range)
+PARTICIPANT_IDS = _LOCALHOST_PEERS_RANGE - 1
+#: how many of the latest given ids are not given again (their process may have just died)
+QUARANTINE = 8
+# the RTPS well-known ports: 7400 + 250 * domain + offset + 2 * participant id
+_PORT_BASE, _DOMAIN_GAIN, _ID_GAIN, _META_UNICAST, _USER_UNICAST = 7400, 250, 2, 10, 11
+
+
+def _domain_of(env: Mapping[str, str]) -> int:
+    try:
+        return max(0, int(env.get("ROS_DOMAIN_ID", "0") or 0))
+    except ValueError:
+        return 0
+
+
+def _ports_free(domain: int, participant_id: int) -> bool:
+    """True when both unicast UDP ports of ``participant_id`` can be bound now."""
+    import socket
+
+    base = _PORT_BASE + _DOMAIN_GAIN * domain + _ID_GAIN * participant_id
+    for port in (base + _META_UNICAST, base + _USER_UNICAST):
+        if port > 65535:
+            return False
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+            try:
+                sock.bind(("0.0.0.0", port))  # noqa: S104 - a probe, closed at once
+            except OSError:
+                return False
+    return True
 
 
 def _sysctl(name: str) -> int | None:
@@ -78,11 +107,13 @@ def _buffer_sizes() -> tuple[int | None, int | None]:
 
 def profile_xml(localhost: bool, send_buffer: int | None = None,
                 receive_buffer: int | None = None, announce: float | None = None,
-                shm: bool = False, segment: int | None = None) -> str:
+                shm: bool = False, segment: int | None = None,
+                participant_id: int | None = None) -> str:
     """The Fast DDS XML profile text: UDPv4 (``shm``: and shared memory, Fast DDS's default
     segment size); ``localhost``: LOCALHOST discovery; ``announce``: seconds between
     participant announcements (Fast DDS's default 3 s); ``segment``: shared-memory segment
-    size in bytes (Fast DDS's default 512 KB)."""
+    size in bytes (Fast DDS's default 512 KB); ``participant_id``: the participant id the
+    process starts from (its ports; Fast DDS moves up to free ones when they are taken)."""
     extra = ""
     if send_buffer:
         extra += f"<sendBufferSize>{int(send_buffer)}</sendBufferSize>"
@@ -104,6 +135,8 @@ def profile_xml(localhost: bool, send_buffer: int | None = None,
     if builtin or periods:
         builtin = f"<builtin>{periods}{builtin}</builtin>"
     seg = f"<segment_size>{int(segment)}</segment_size>" if segment else ""
+    pid = f"<participantID>{int(participant_id)}</participantID>" \
+        if participant_id is not None else ""
     shm_desc = ("    <transport_descriptor><transport_id>sugar_shm</transport_id><type>SHM</type>"
                 f"{seg}</transport_descriptor>\n") if shm else ""
     shm_use = "<transport_id>sugar_shm</transport_id>" if shm else ""
@@ -116,7 +149,7 @@ def profile_xml(localhost: bool, send_buffer: int | None = None,
         f"{extra}</transport_descriptor>\n"
         "  </transport_descriptors>\n"
         '  <participant profile_name="sugarcoat" is_default_profile="true">\n'
-        f"    <rtps>{builtin}<userTransports>{shm_use}<transport_id>sugar_udp</transport_id>"
+        f"    <rtps>{pid}{builtin}<userTransports>{shm_use}<transport_id>sugar_udp</transport_id>"
         "</userTransports><useBuiltinTransports>false</useBuiltinTransports></rtps>\n"
         "  </participant>\n"
         "</profiles>\n"
@@ -155,10 +188,12 @@ class TransportProfile:
         shm: shared memory beside UDP (the children: messages that fit a segment go
             through it; the launcher: False, UDP only).
         large: large-message topics in the system (``auto``: :data:`LARGE_SEGMENT`).
+        children: how many processes the launcher supervises (see
+            :meth:`next_participant_id`).
     """
 
     def __init__(self, mode: str = "auto", announce: float | None = None,
-                 shm: bool = True, large: bool = False) -> None:
+                 shm: bool = True, large: bool = False, children: int = 0) -> None:
         if mode not in TRANSPORT_MODES:
             from sugarcoat.errors import LaunchError
 
@@ -168,25 +203,54 @@ class TransportProfile:
         self.announce = announce
         self.shm = shm
         self.segment = LARGE_SEGMENT if shm and (large or mode == "large") else None
+        self.children = max(0, int(children))
         self._dir: str | None = None
+        self._given: list[int] = []  # participant ids given, the latest last
 
-    def path(self, localhost: bool) -> str:
+    def next_participant_id(self, env: Mapping[str, str] | None = None) -> int | None:
+        """The participant id of the next process spawned: a free one (its two unicast UDP
+        ports can be bound now) that none of the last :data:`QUARANTINE` processes spawned
+        had (plus one per child: ids of processes still starting), the highest first
+        (Fast DDS gives processes without an id the lowest free ones); None when there is
+        none (Fast DDS chooses).
+
+        A process that replaces a SIGKILLed one would otherwise take the dead one's id and
+        so its UDP and shared-memory ports: its long-lived peers then keep sending into the
+        dead process's shared-memory port for 2–4 s (P4: raw rclpy, multicast range, after
+        kill -9 → first answer 2.6–4.0 s with the same id, 0.3–1.0 s with another).
+        """
+        domain = _domain_of(os.environ if env is None else env)
+        keep = QUARANTINE + self.children
+        recent = set(self._given[-keep:])
+        for pid in range(PARTICIPANT_IDS, 0, -1):
+            if pid not in recent and _ports_free(domain, pid):
+                self._given = [*self._given[-keep:], pid]
+                return pid
+        return None
+
+    def path(self, localhost: bool, participant_id: int | None = None) -> str:
         """The profile file for the range (written on first use)."""
         if self._dir is None:
             self._dir = tempfile.mkdtemp(prefix="sugar-transport-")
-        path = Path(self._dir) / ("localhost.xml" if localhost else "subnet.xml")
+        stem = "localhost" if localhost else "subnet"
+        if participant_id is not None:
+            stem += f"-{int(participant_id)}"
+        path = Path(self._dir) / f"{stem}.xml"
         if not path.exists():
             path.write_text(profile_xml(localhost, *_buffer_sizes(), announce=self.announce,
-                                        shm=self.shm, segment=self.segment), encoding="utf-8")
+                                        shm=self.shm, segment=self.segment,
+                                        participant_id=participant_id), encoding="utf-8")
         return str(path)
 
-    def environment(self, base: Mapping[str, str] | None = None) -> dict[str, str]:
-        """The environment of a child process (a copy of ``base`` or ``os.environ``)."""
+    def environment(self, base: Mapping[str, str] | None = None,
+                    participant_id: int | None = None) -> dict[str, str]:
+        """The environment of a child process (a copy of ``base`` or ``os.environ``);
+        ``participant_id``: the id its participant starts from (:meth:`next_participant_id`)."""
         env = dict(os.environ if base is None else base)
         rng = applies(env, self.mode)
         if rng is None:
             return env
-        env[PROFILE_ENV] = self.path(rng == "localhost")
+        env[PROFILE_ENV] = self.path(rng == "localhost", participant_id)
         if rng == "localhost":
             env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
         return env

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import time
 
@@ -138,7 +139,12 @@ def test_restart_autostarts_with_the_transport_profile(system):
     new = la.status()["p_sensor"].pid
     argv, env = _proc_argv_env(new)
     assert argv[argv.index("--autostart") + 1] == "inactive"
-    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == profile
+    # another participant id than the killed process (its ports: docs/performance.md, P4)
+    again = env["FASTRTPS_DEFAULT_PROFILES_FILE"]
+    assert again != profile and "sugar_udp" in open(again).read()
+    ids = [re.search(r"<participantID>(\d+)</participantID>", open(f).read())
+           for f in (profile, again)]
+    assert all(ids) and ids[0][1] != ids[1][1], (profile, again)
     mine = [x for x in read_records(rec) if x["pid"] == new and x["name"] == "p_sensor"]
     assert [x["cb"] for x in mine if x["phase"] == "end"][:2] == [
         "configure", "activate"], mine

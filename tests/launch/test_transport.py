@@ -111,3 +111,29 @@ def test_large_topics_choose_large_segments():
     assert TransportProfile(large=True).segment == LARGE_SEGMENT
     assert TransportProfile("large").segment == LARGE_SEGMENT
     assert TransportProfile().segment is None
+
+
+def test_participant_ids_skip_recent_and_busy_ones():
+    """Each spawn gets a participant id that no recent spawn had and whose unicast ports
+    are free (a respawned process must not take the killed one's ports)."""
+    import socket
+
+    from sugarcoat.launch import transport
+
+    prof = TransportProfile("auto", children=2)
+    env = {"ROS_DOMAIN_ID": "231"}
+    first = [prof.next_participant_id(env) for _ in range(3)]
+    assert first == [transport.PARTICIPANT_IDS, transport.PARTICIPANT_IDS - 1,
+                     transport.PARTICIPANT_IDS - 2]
+    # the next free id below is taken by another process: it is skipped
+    busy = first[-1] - 1
+    port = 7400 + 250 * 231 + 10 + 2 * busy
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("0.0.0.0", port))
+        got = prof.next_participant_id(env)
+    assert got == busy - 1
+    ids = [got] + [prof.next_participant_id(env) for _ in range(transport.QUARANTINE + 2)]
+    assert len(set(ids)) == len(ids)  # none given twice within the quarantine
+    text = Path(prof.environment(env, participant_id=got)[PROFILE_ENV]).read_text()
+    assert f"<participantID>{got}</participantID>" in text
+    prof.close()
