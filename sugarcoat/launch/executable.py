@@ -38,7 +38,7 @@ from typing import Any
 
 from sugarcoat.core.rclpy_adapter import has_lifecycle, state_label_or
 
-__all__ = ["main", "set_parent_death_signal", "load_description_text"]
+__all__ = ["exit_now", "main", "set_parent_death_signal", "load_description_text"]
 
 PR_SET_PDEATHSIG = 1
 EXIT_USAGE = 2
@@ -231,8 +231,43 @@ def main(argv: Sequence[str] | None = None) -> int:
             pass
     finally:
         rclpy.try_shutdown()
+        _destroy_default_context()
     return code
 
 
+def _destroy_default_context() -> None:
+    """Delete the DDS participant now (its goodbye reaches the peers at once), not when
+    the interpreter's teardown collects the context."""
+    from rclpy.utilities import get_default_context
+
+    try:
+        get_default_context().destroy()
+    except Exception:  # noqa: S110 - best effort on the way out
+        pass
+
+
+def exit_now(code: int) -> None:
+    """End the component process without the interpreter's teardown.
+
+    By then the node is finalized and destroyed and ROS is shut down with its context
+    destroyed; the atexit handlers (logging's flush, ``weakref.finalize``, a component's
+    own) run here. What is skipped — collecting every module and object, C++ static
+    destructors, joining threads a component left behind — took ~0.4 s per process: 8
+    component processes on 2 cores made it the longest part of a system's shutdown.
+    """
+    import atexit
+
+    try:
+        atexit._run_exitfuncs()
+    except Exception:  # noqa: S110 - a handler's failure must not keep the process alive
+        pass
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: S110
+            pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    exit_now(main())

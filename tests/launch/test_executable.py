@@ -102,3 +102,26 @@ def test_parent_death_kills_component(tmp_path):
     finally:
         if pid_alive(child):
             os.kill(child, signal.SIGKILL)
+
+
+def test_exit_now_runs_atexit_handlers_flushes_and_keeps_the_code(tmp_path) -> None:
+    """The component process skips the interpreter's teardown, not what must run."""
+    import subprocess
+    import sys
+
+    mark = tmp_path / "atexit.txt"
+    code = (
+        "import atexit, logging, sys\n"
+        "from sugarcoat.launch.executable import exit_now\n"
+        f"atexit.register(lambda: open({str(mark)!r}, 'w').write('ran'))\n"
+        "logging.basicConfig(stream=sys.stderr)\n"
+        "logging.getLogger('x').warning('logged')\n"
+        "print('buffered', end='')\n"
+        "exit_now(3)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, check=False)
+    assert out.returncode == 3, out.stderr
+    assert out.stdout == "buffered"
+    assert "logged" in out.stderr
+    assert mark.read_text() == "ran"

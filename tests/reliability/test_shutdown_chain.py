@@ -5,8 +5,10 @@ for the process of the level above to exit).
 
 The bound is wall time from the signal to the exit of ``sugar run`` (every component
 process reaped), measured from outside. On this project's loaded 2-core CI machine the
-chain stops in 1.0-1.8 s (processes) and 0.5-1.1 s (threads); each level now costs the
-three lifecycle transitions (~10 ms), not a process teardown (~0.7 s).
+chain stopped in 1.0-1.8 s (processes; 1.35 s unloaded, 2.5-3 s once under load) and
+0.5-1.1 s (threads); each level costs the three lifecycle transitions (~10 ms), not a
+process teardown (~0.7 s), and component processes skip the interpreter's teardown
+(``executable.exit_now``): 0.8 s unloaded.
 """
 
 from __future__ import annotations
