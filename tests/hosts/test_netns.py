@@ -94,6 +94,15 @@ def _components(status: dict[str, Any] | None) -> dict[str, dict[str, Any]]:
     return out
 
 
+def _assert_lost_within(base: Share, since: float, bound: float) -> None:
+    """Base reports host robot lost within ``bound`` s of ``since`` (monotonic)."""
+    seen = wait_until(lambda: "host robot of system split_demo is lost" in base.output(),
+                      10.0, period=0.05)
+    took = time.monotonic() - since
+    assert seen, base.output()
+    assert took <= bound, f"host lost reported after {took:.2f} s"
+
+
 def _both_active(netns: dict[str, str], shares: dict[str, Share]) -> Any:
     def ready() -> Any:
         for s in shares.values():
@@ -126,12 +135,7 @@ def test_split_over_two_namespaces(netns: dict[str, str], shares: dict[str, Shar
 
     # kill -9 of robot's launcher: reported on base as host lost within 3 s
     robot.kill()
-    killed = time.monotonic()
-    seen = wait_until(lambda: "host robot of system split_demo is lost" in base.output(),
-                      10.0, period=0.05)
-    took = time.monotonic() - killed
-    assert seen, base.output()
-    assert took <= 3.0, f"host lost reported after {took:.2f} s"
+    _assert_lost_within(base, time.monotonic(), 3.0)
     assert wait_until(lambda: "on_host_lost ran" in base.output(), 5.0), base.output()
     lost = _components(_status(netns["base"]))
     assert lost.get("battery", {}).get("phase") == "lost", lost
@@ -157,12 +161,7 @@ def test_component_recovered_locally_and_network_cut(netns: dict[str, str],
     assert wait_until(recovered, 60.0, period=0.5), robot.output()
 
     _ip("-n", netns["robot"], "link", "set", netns["_veth_robot"], "down")
-    cut = time.monotonic()
-    seen = wait_until(lambda: "host robot of system split_demo is lost" in base.output(),
-                      10.0, period=0.05)
-    took = time.monotonic() - cut
-    assert seen, base.output()
-    assert took <= 3.0, f"host lost reported after {took:.2f} s"
+    _assert_lost_within(base, time.monotonic(), 3.0)
     _ip("-n", netns["robot"], "link", "set", netns["_veth_robot"], "up")
     assert wait_until(lambda: "host robot of system split_demo is back" in base.output(),
                       30.0, period=0.1), base.output()
