@@ -108,6 +108,12 @@ class ControlClient:
         except Exception:  # noqa: BLE001 - context going away
             return 0
 
+    def _heard(self, system: str) -> dict[str, dict[str, Any]]:
+        """The live host states of ``system`` received so far (the caller holds
+        ``_cond``)."""
+        now = time.monotonic()
+        return {h: s for h, s in self._states.get(system, {}).items() if _alive(s, now)}
+
     def state(self, system: str, timeout: float = 5.0) -> dict[str, dict[str, Any]]:
         """``{host: state}`` of ``system`` (every host part that answered).
 
@@ -118,9 +124,7 @@ class ControlClient:
         deadline = time.monotonic() + timeout
         with self._cond:
             while True:
-                now = time.monotonic()
-                hosts = {h: s for h, s in self._states.get(system, {}).items()
-                         if _alive(s, now)}
+                hosts = self._heard(system)
                 if hosts and len(hosts) >= self._publishers(system):
                     return _public(hosts)
                 remaining = deadline - time.monotonic()
@@ -184,9 +188,7 @@ class ControlClient:
         while owner is None and time.monotonic() < grace:
             with self._cond:
                 self._cond.wait(_POLL)
-                now = time.monotonic()
-                heard = {h: s for h, s in self._states.get(system, {}).items()
-                         if _alive(s, now)}
+                heard = self._heard(system)
             if heard:
                 states = _public(heard)
                 owner = self._owner(states, verb, target)
