@@ -16,6 +16,7 @@ import typer
 from rich.console import Console
 
 __all__ = [
+    "OWN_PROCESS",
     "EXIT_OK",
     "EXIT_INVALID",
     "EXIT_USAGE",
@@ -31,6 +32,11 @@ __all__ = [
     "clip",
     "MAX_CELL_CHARS",
 ]
+
+#: key of ``ctx.obj`` set by the console entry point (``sugarcoat.cli.app.main``): the
+#: command owns its process, so ``sugar run`` may give it process-wide middleware settings
+#: (a ``CliRunner`` test's process is not the command's)
+OWN_PROCESS = "own_process"
 
 #: the longest value shown in a table cell or an event line (longer ones are cut, marked)
 MAX_CELL_CHARS = 60

@@ -14,6 +14,7 @@ import sys
 from typing import NoReturn
 
 import typer
+from sugarcoat.cli._output import OWN_PROCESS
 
 __all__ = ["VERB_MODULES", "app", "build_app", "main"]
 
@@ -88,7 +89,7 @@ def main() -> None:
     """Console-script entry point (``sugar``)."""
     try:
         try:
-            app()
+            app(obj={OWN_PROCESS: True})
         finally:
             _flush_stdout()
     except SystemExit:

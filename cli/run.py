@@ -30,6 +30,7 @@ from sugarcoat.cli._output import (
     EXIT_OK,
     EXIT_USAGE,
     MAX_CELL_CHARS,
+    OWN_PROCESS,
     OutputFormat,
     clip,
     exit_with,
@@ -290,6 +291,7 @@ def _outcomes(rec: dict[str, Any]) -> str:
 
 
 def run(
+    ctx: typer.Context,
     file: Annotated[str, typer.Argument(help="the system file (.yaml, .yml, .toml)",
                                         metavar="FILE", show_default=False)],
     assignments: AssignmentsArg = None,
@@ -345,6 +347,8 @@ def run(
             except OSError as exc:
                 fail(f"cannot write trace file {trace}: {exc.strerror or exc}",
                      code=EXIT_USAGE)
+        if isinstance(ctx.obj, dict) and ctx.obj.get(OWN_PROCESS):
+            _adopt_transport(model)
         built = build_launcher(model, mode=mode.value if mode else None, only=names,
                                host=host, trace_file=trace, launcher_kwargs={
                                    "system_file": os.path.abspath(file), "exclusive": True})
@@ -386,6 +390,18 @@ def run(
         exit_with(EXIT_INVALID)
     print(f"{model.name}: stopped ({result.reason})", flush=True)
     exit_with(EXIT_OK if result.exit_code == 0 else EXIT_INVALID)
+
+
+def _adopt_transport(model: Any) -> None:
+    """This process is the launcher's own: give it the transport of its children (see
+    :func:`sugarcoat.launch.transport.adopt`: the children and the control clients find it
+    within :data:`~sugarcoat.launch.transport.ANNOUNCE` s instead of Fast DDS's 3 s)."""
+    from sugarcoat.launch.transport import LARGE_TYPES, adopt
+
+    topics = [*model.topics.values(),
+              *(t for c in model.components.values() for t in (*c.inputs, *c.outputs))]
+    adopt(model.launch.transport,
+          large=any(getattr(t, "msg_type", None) in LARGE_TYPES for t in topics))
 
 
 def _only_names(only: str | None, model: Any) -> list[str] | None:

@@ -30,13 +30,14 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, MutableMapping
 from pathlib import Path
 from typing import Any
 
 __all__ = [
     "TransportProfile", "applies", "profile_xml", "TRANSPORT_MODES", "LARGE_TYPES",
-    "LARGE_SEGMENT", "has_large_topics", "PARTICIPANT_IDS", "QUARANTINE",
+    "LARGE_SEGMENT", "has_large_topics", "PARTICIPANT_IDS", "QUARANTINE", "ANNOUNCE",
+    "adopt", "original_environment", "OWN_PROFILE_ENV", "OWN_RANGE_ENV",
 ]
 
 #: ``auto``: the profile above when the environment allows it, with large shared-memory
@@ -58,6 +59,16 @@ _LOCALHOST_PEERS_RANGE = 32  # what rmw_fastrtps uses for LOCALHOST
 PARTICIPANT_IDS = _LOCALHOST_PEERS_RANGE - 1
 #: how many of the latest given ids are not given again (their process may have just died)
 QUARANTINE = 8
+#: seconds between the participant announcements of the launcher's processes (Fast DDS's
+#: default 3 s). A participant drops the answers its peers send to its first announcement
+#: (Fast DDS 2.14 announces before it registers its receivers), so it learns of each peer
+#: only from that peer's next periodic announcement: this period bounds how long a process
+#: that just started waits for the launcher and its siblings (docs/performance.md, P4).
+ANNOUNCE = 0.5
+#: set by :func:`adopt` in the launcher's own process: the profile it gave the process
+OWN_PROFILE_ENV = "SUGARCOAT_OWN_PROFILE"
+#: set by :func:`adopt` when it replaced ``ROS_AUTOMATIC_DISCOVERY_RANGE``: the user's value
+OWN_RANGE_ENV = "SUGARCOAT_OWN_RANGE"
 # the RTPS well-known ports: 7400 + 250 * domain + offset + 2 * participant id
 _PORT_BASE, _DOMAIN_GAIN, _ID_GAIN, _META_UNICAST, _USER_UNICAST = 7400, 250, 2, 10, 11
 
@@ -184,7 +195,8 @@ class TransportProfile:
 
     Args:
         mode: one of :data:`TRANSPORT_MODES`.
-        announce: seconds between participant announcements (None: Fast DDS's 3 s).
+        announce: seconds between participant announcements (default :data:`ANNOUNCE`;
+            None: Fast DDS's 3 s).
         shm: shared memory beside UDP (the children: messages that fit a segment go
             through it; the launcher: False, UDP only).
         large: large-message topics in the system (``auto``: :data:`LARGE_SEGMENT`).
@@ -192,7 +204,7 @@ class TransportProfile:
             :meth:`next_participant_id`).
     """
 
-    def __init__(self, mode: str = "auto", announce: float | None = None,
+    def __init__(self, mode: str = "auto", announce: float | None = ANNOUNCE,
                  shm: bool = True, large: bool = False, children: int = 0) -> None:
         if mode not in TRANSPORT_MODES:
             from sugarcoat.errors import LaunchError
@@ -246,7 +258,7 @@ class TransportProfile:
                     participant_id: int | None = None) -> dict[str, str]:
         """The environment of a child process (a copy of ``base`` or ``os.environ``);
         ``participant_id``: the id its participant starts from (:meth:`next_participant_id`)."""
-        env = dict(os.environ if base is None else base)
+        env = original_environment(os.environ if base is None else base)
         rng = applies(env, self.mode)
         if rng is None:
             return env
@@ -260,6 +272,59 @@ class TransportProfile:
         if self._dir is not None:
             shutil.rmtree(self._dir, ignore_errors=True)
             self._dir = None
+
+
+def original_environment(env: Mapping[str, str]) -> dict[str, str]:
+    """A copy of ``env`` without what :func:`adopt` changed in it (the user's environment:
+    what the launcher's children start from)."""
+    out = dict(env)
+    own = out.pop(OWN_PROFILE_ENV, None)
+    user_range = out.pop(OWN_RANGE_ENV, None)
+    if own is None:
+        return out
+    if out.get(PROFILE_ENV) == own:
+        del out[PROFILE_ENV]
+    if user_range is not None:
+        out["ROS_AUTOMATIC_DISCOVERY_RANGE"] = user_range
+    return out
+
+
+_ADOPTED: list[TransportProfile] = []  # the launcher process's profile (kept for its life)
+
+
+def adopt(mode: str = "auto", large: bool = False,
+          env: MutableMapping[str, str] | None = None) -> str | None:
+    """Give this process the transport of the launcher's children (without a participant
+    id): the launcher's own participant then announces itself every :data:`ANNOUNCE` s,
+    so the processes it starts (and the CLI's control clients) find it within that time
+    instead of Fast DDS's 3 s.
+
+    The profile is process-wide (Fast DDS reads it when the process's first participant
+    is made): call this first thing in a process that is the launcher's own (``sugar
+    run``), before any ROS use. The user's settings win as in :func:`applies` (then nothing
+    is changed); :func:`original_environment` undoes the change for the children.
+
+    Returns:
+        The range applied (``subnet``/``localhost``), or None when nothing was changed.
+    """
+    env = os.environ if env is None else env
+    if OWN_PROFILE_ENV in env:
+        return None
+    rng = applies(env, mode)
+    if rng is None:
+        return None
+    profile = TransportProfile(mode, large=large)
+    path = profile.path(rng == "localhost")
+    _ADOPTED.append(profile)
+    import atexit
+
+    atexit.register(profile.close)
+    env[OWN_PROFILE_ENV] = path
+    env[PROFILE_ENV] = path
+    if rng == "localhost":
+        env[OWN_RANGE_ENV] = env.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "")
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
+    return rng
 
 
 def has_large_topics(specs: Iterable[Any]) -> bool:

@@ -6,6 +6,10 @@ The real subprocess runs of every example live in tests/examples/test_examples_r
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
 from sugarcoat.cli.app import app
@@ -124,3 +128,51 @@ def test_real_bringup_in_process_with_duration(tmp_path: Path) -> None:
     assert "[event] left_geofence fired" in result.output
     events = [json.loads(line)["event"] for line in trace.read_text().splitlines()]
     assert events.count("left_geofence") == 1  # on_change: one rising edge
+    # the test's process is not the command's: no process-wide middleware settings
+    assert "SUGARCOAT_OWN_PROFILE" not in os.environ
+    assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in os.environ
+
+
+def _environ(pid: int) -> dict[str, str]:
+    raw = Path(f"/proc/{pid}/environ").read_bytes().decode(errors="replace")
+    return dict(kv.split("=", 1) for kv in raw.split("\0") if "=" in kv)
+
+
+def test_sugar_run_children_get_their_own_profile_not_the_launchers() -> None:
+    """``sugar run`` gives its own process the children's transport (announcements every
+    ANNOUNCE s); its children still get a profile of their own, with a participant id, and
+    the user's environment otherwise."""
+    from sugarcoat.testing import children_of, wait_until
+
+    proc = subprocess.Popen(  # noqa: S603
+        [sys.executable, "-m", "sugarcoat.cli.app", "run",
+         str(EXAMPLES / "battery_patrol.yaml"), "--mode", "processes", "--no-live",
+         "--duration", "60"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        def kids() -> list[int] | None:
+            found = [p for p in children_of(proc.pid)
+                     if b"sugarcoat.launch.executable" in Path(f"/proc/{p}/cmdline").read_bytes()]
+            return found if len(found) == 2 else None
+
+        pids = wait_until(kids, timeout=60)
+        assert pids, "the two component processes did not start"
+        ids = set()
+        for pid in pids:
+            env = _environ(pid)
+            assert "SUGARCOAT_OWN_PROFILE" not in env and "SUGARCOAT_OWN_RANGE" not in env
+            text = Path(env["FASTRTPS_DEFAULT_PROFILES_FILE"]).read_text()
+            assert "<participantID>" in text and "<leaseAnnouncement>" in text
+            ids.add(text.split("<participantID>")[1].split("<")[0])
+            want = "SYSTEM_DEFAULT" if os.environ.get(
+                "ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST" else os.environ.get(
+                "ROS_AUTOMATIC_DISCOVERY_RANGE")
+            assert env.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == want
+        assert len(ids) == 2  # one participant id each
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            out, _ = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+    assert proc.returncode == 0, out

@@ -137,3 +137,56 @@ def test_participant_ids_skip_recent_and_busy_ones():
     text = Path(prof.environment(env, participant_id=got)[PROFILE_ENV]).read_text()
     assert f"<participantID>{got}</participantID>" in text
     prof.close()
+
+
+def test_children_announce_every_half_second():
+    """Fast DDS drops the answers to a participant's first announcement: a new process
+    learns of a peer from the peer's next periodic one, so the period is ours to keep short."""
+    prof = TransportProfile("auto")
+    root = ET.parse(prof.path(localhost=True)).getroot()
+    period = root.find(f".//{NS}leaseAnnouncement")
+    assert period is not None
+    got = int(period.find(f"{NS}sec").text) + int(period.find(f"{NS}nanosec").text) / 1e9
+    assert got == transport.ANNOUNCE == 0.5
+    prof.close()
+
+
+def test_adopt_gives_this_process_the_profile_and_children_the_users_environment():
+    env = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "9"}
+    assert transport.adopt("auto", env=env) == "localhost"
+    own = env[PROFILE_ENV]
+    assert env["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SYSTEM_DEFAULT"
+    root = ET.parse(own).getroot()
+    assert root.find(f".//{NS}participantID") is None  # Fast DDS picks the launcher's
+    assert root.find(f".//{NS}leaseAnnouncement") is not None
+    assert transport.adopt("auto", env=env) is None and env[PROFILE_ENV] == own  # once
+    # the user's environment again, for the children: their own profile, not the launcher's
+    assert transport.original_environment(env) == {
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "9"}
+    prof = TransportProfile("auto")
+    child = prof.environment(env, participant_id=5)
+    assert child[PROFILE_ENV] != own and "<participantID>5<" in Path(
+        child[PROFILE_ENV]).read_text()
+    assert child["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SYSTEM_DEFAULT"
+    assert transport.OWN_PROFILE_ENV not in child and transport.OWN_RANGE_ENV not in child
+    prof.close()
+
+
+@pytest.mark.parametrize("env", [
+    {"FASTRTPS_DEFAULT_PROFILES_FILE": "/mine.xml"},
+    {"ROS_AUTOMATIC_DISCOVERY_RANGE": "OFF"},
+    {"RMW_IMPLEMENTATION": "rmw_cyclonedds_cpp"},
+])
+def test_adopt_leaves_a_configured_middleware_alone(env):
+    before = dict(env)
+    assert transport.adopt("auto", env=env) is None
+    assert env == before
+    assert transport.adopt("default", env={}) is None
+
+
+def test_adopt_in_the_subnet_range_keeps_the_range():
+    env: dict[str, str] = {}
+    assert transport.adopt("auto", large=True, env=env) == "subnet"
+    assert "ROS_AUTOMATIC_DISCOVERY_RANGE" not in env
+    assert str(LARGE_SEGMENT) in Path(env[PROFILE_ENV]).read_text()
+    assert transport.original_environment(env) == {}
