@@ -3,7 +3,9 @@
 Each case runs the real ``sugar`` in a subprocess through :func:`run_bounded`, which
 measures the time and the peak RSS of that process and kills it at a deadline; the test
 asserts the bounds (issue 11: every accepted-size input validates in <= 5 s and <= 1 GB,
-or is refused early with a located error).
+or is refused early with a located error). The 5 s held on the machine of issue 11; CPU
+time is the machine's, so an accepted input may also take up to :data:`PARSE_RATIO` times
+what its format's own parser alone takes for it on this machine, in the same test.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import os
 import re
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -19,6 +22,19 @@ from tests.reliability.bounded import SUGAR, run_bounded
 
 TIME_S = 5.0
 RSS_MB = 1024.0
+#: an accepted-size input may cost this many times what parsing it alone costs (the
+#: format's own parser in a bare interpreter, measured in the same test), plus
+#: :data:`START_S`: on a machine where the stdlib's tomllib alone takes 4.3 s of CPU for
+#: the 40,000-table file (2026-12-22; 3.4 s for the whole validate on 2026-12-15) no
+#: implementation meets 5 s. Ours: 1.6-2.8x (the position scan before tomllib; the YAML
+#: event count before composition); a super-linear cost would show as far more.
+PARSE_RATIO = 3.0
+#: CPU s of starting `sugar` and importing the validator, beyond a bare interpreter
+START_S = 1.0
+_PARSE = ("import sys, tomllib, yaml\n"
+          "text = open(sys.argv[1], encoding='utf-8').read()\n"
+          "if sys.argv[1].endswith('.toml'):\n    tomllib.loads(text)\n"
+          "else:\n    yaml.load(text, Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))\n")
 #: CPU s of a refusal (`sugar` starts in ~0.4 s; importing a component class ~0.7 s)
 REFUSE_S = 5.0
 HEAD = "version: 1\nname: t\n"
@@ -27,6 +43,14 @@ COMPONENTS = "components:\n  b: {type: demo.battery}\n"
 
 def _located(path: Path, text: str) -> bool:
     return re.search(rf"^{re.escape(str(path))}:\d+:\d+: error: ", text, re.MULTILINE) is not None
+
+
+def _budget(path: Path) -> float:
+    """CPU s an accepted input may take: :data:`TIME_S`, or :data:`PARSE_RATIO` times its
+    bare parse on this machine plus :data:`START_S` when that is more."""
+    raw = run_bounded([sys.executable, "-c", _PARSE, str(path)], timeout=120)
+    assert raw.returncode == 0, raw.stderr[-2000:]
+    return max(TIME_S, PARSE_RATIO * raw.cpu_seconds + START_S)
 
 
 def _validate(path: Path | str, **kw: object):
@@ -173,7 +197,7 @@ def test_accepted_size_inputs_validate_within_budget(tmp_path: Path, make) -> No
     path = make(tmp_path)
     assert path.stat().st_size < 16 * 1024 * 1024
     run = _validate(path)
-    run.check(TIME_S, RSS_MB)
+    run.check(_budget(path), RSS_MB)
     assert run.returncode in (0, 1)
     assert run.returncode == 0 or _located(path, run.stdout), run.stdout[-2000:]
 
