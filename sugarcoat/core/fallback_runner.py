@@ -23,27 +23,55 @@ Semantics (tick by tick):
 
 With a node, the runner ticks from a timer at ``fallback_rate`` that runs only while the
 status is a failure and something is left to try (no timer spinning while healthy).
+
+**System actions run off the executor thread.** The timer's callback runs on the
+component's executor, and a system action (``start``/``stop``/``restart``/``set_param(s)``/
+``reconfigure`` of any component, ``component.method``, ``call_service``...) waits for a
+service reply that this same thread would have to process: run inline it could only time
+out. So with a node, an attempt of a system action (:func:`needs_worker`) runs in a worker
+thread: the tick that starts it returns ``running``, the ticks while it runs return
+``running`` and start nothing (one attempt at a time), and its result is applied by the
+worker as an inline result is (recovered / failed / done, giving up), so the counters,
+the order and the wait between attempts are those above. An attempt still running after
+:data:`ATTEMPT_TIMEOUT_S` counts as failed (the thread is left to end by its own timeouts;
+nothing else starts until it does). The component's own actions (``MethodRef``: a bare
+``restart``, ``fix``...) run inline, on the executor thread, as before.
 """
 
 from __future__ import annotations
 
 import threading
+import time
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 from sugarcoat.logs import log_at
 from sugarcoat.protocol.health import FALLBACK_BY_LEVEL
 
-from .fallbacks import ComponentFallbacks, Fallback
+from .fallbacks import ComponentFallbacks, Fallback, MethodRef, SpecRef
 from .status import Status
 
-__all__ = ["FallbackRunner", "TickResult"]
+__all__ = ["ATTEMPT_TIMEOUT_S", "FallbackRunner", "TickResult", "needs_worker"]
+
+#: an attempt run in a worker thread that has not ended after this long counts as failed
+ATTEMPT_TIMEOUT_S = 60.0
+
+
+def needs_worker(action: Callable[[], Any]) -> bool:
+    """True for a system action (it may wait for a ROS reply: never on the executor)."""
+    if isinstance(action, SpecRef):
+        return True
+    if isinstance(action, MethodRef):
+        return False
+    return bool(getattr(action, "is_system_action", False))
 
 
 class TickResult(NamedTuple):
     """What one tick did: ``outcome`` with the fallback ``level`` and action ``index`` used.
 
     ``outcome`` is one of ``healthy``, ``no_fallback``, ``recovered``, ``failed``,
-    ``done`` (an ``on_giveup`` action succeeded), ``exhausted``.
+    ``done`` (an ``on_giveup`` action succeeded), ``exhausted``, ``running`` (an attempt
+    runs in a worker thread: see the module docstring).
     """
 
     outcome: str
@@ -58,6 +86,17 @@ class _Progress:
         self.index = 0
         self.attempts = 0
         self.total = 0
+
+
+class _InFlight:
+    """An attempt running in a worker thread."""
+
+    def __init__(self, level: str, index: int, generation: int) -> None:
+        self.level = level
+        self.index = index
+        self.generation = generation
+        self.started = time.monotonic()
+        self.done = threading.Event()
 
 
 class FallbackRunner:
@@ -95,6 +134,8 @@ class FallbackRunner:
         self.given_up = False
         self._exhausted = False
         self._reset_pending = False
+        self._inflight: _InFlight | None = None
+        self._generation = 0  # bumped by reset: a worker's late result is then dropped
         self._listener = self._on_status_change
         status.on_change(self._listener)
 
@@ -103,6 +144,7 @@ class FallbackRunner:
         """Forget every attempt and the given-up flag."""
         with self._lock:
             self._progress.clear()
+            self._generation += 1
             self.given_up = False
             self._exhausted = False
             self._reset_pending = False
@@ -144,18 +186,62 @@ class FallbackRunner:
         p.attempts += 1
         p.total += 1
         idx = p.index
+        if self._node is not None and needs_worker(actions[idx]):
+            return self._launch(level, idx, actions[idx], len(actions))
+        return self._outcome(level, idx, len(actions), self._call(level, idx, actions[idx]))
+
+    def _call(self, level: str, idx: int, action: Callable[[], Any]) -> Any:
         try:
-            result = actions[idx]()
+            return action()
         except Exception as exc:  # noqa: BLE001 - a failed attempt, never a crash
             self._say("warning", f"fallback {level}[{idx}] raised {type(exc).__name__}: {exc}")
-            result = False
+            return False
+
+    def _launch(self, level: str, idx: int, action: Callable[[], Any], count: int
+                ) -> TickResult:
+        """Run one attempt in a worker thread; its result is applied when it ends."""
+        flight = _InFlight(level, idx, self._generation)
+        self._inflight = flight
+
+        def work() -> None:
+            result = self._call(level, idx, action)
+            with self._lock:
+                if self._inflight is flight:
+                    self._inflight = None
+                    if flight.generation == self._generation and not self.status.is_healthy:
+                        self._outcome(level, idx, count, result)
+                flight.done.set()
+
+        threading.Thread(target=work, name=f"fallback-{id(self):x}-{level}", daemon=True).start()
+        return TickResult("running", level, idx)
+
+    def _running(self) -> TickResult | None:
+        """``running`` while a worker's attempt runs; a late one counts as failed."""
+        flight = self._inflight
+        if flight is None:
+            return None
+        if time.monotonic() - flight.started < ATTEMPT_TIMEOUT_S:
+            return TickResult("running", flight.level, flight.index)
+        self._inflight = None  # its result, if it ever comes, is dropped
+        self._say("warning", f"fallback {flight.level}[{flight.index}] did not end within "
+                  f"{ATTEMPT_TIMEOUT_S:g} s: a failed attempt")
+        return TickResult("failed", flight.level, flight.index)
+
+    @property
+    def attempt_running(self) -> bool:
+        """True while an attempt runs in a worker thread."""
+        return self._inflight is not None
+
+    def _outcome(self, level: str, idx: int, count: int, result: Any) -> TickResult:
+        """Apply the ``result`` of attempt ``idx`` (of ``count`` actions) of ``level``."""
+        p = self._progress.setdefault(level, _Progress())
         if result and level == "on_giveup":
             # giving up is final: a give-up action that succeeded is done (the next one
             # runs), and the failure stays reported until the component reports healthy
             self._say("info", f"fallback on_giveup[{idx}] done")
             p.index += 1
             p.attempts = 0
-            if p.index >= len(actions):
+            if p.index >= count:
                 self._exhausted = True  # all done: the timer stops at the next tick
             return TickResult("done", level, idx)
         if result:
@@ -169,6 +255,9 @@ class FallbackRunner:
         with self._lock:
             if self._reset_pending:
                 self.reset()
+            running = self._running()
+            if running is not None:
+                return running
             if self.status.is_healthy:
                 if self._progress or self.given_up:
                     self.reset()
@@ -218,9 +307,11 @@ class FallbackRunner:
         self._timer = None
 
     def close(self) -> None:
-        """Stop and detach from the Status."""
+        """Stop and detach from the Status (a worker's attempt still running is dropped)."""
         self.stop()
         self.status.remove_listener(self._listener)
+        with self._lock:
+            self._generation += 1
 
     @property
     def timer_running(self) -> bool:

@@ -10,8 +10,11 @@ Data form (processes mode, system files): ``to_dict()`` / ``from_dict(d)`` use
 (``{"action": "log", "msg": "..."}``; ``start/stop/restart/reconfigure/set_param`` without
 ``component`` mean the component itself). They become :class:`MethodRef` /
 :class:`SpecRef`, resolved by :meth:`ComponentFallbacks.bind` (BaseComponent does it).
-System actions run inline in the component's executor thread: ``log``/``publish_message``
-are fine; ones that wait for a reply need a multi-threaded executor.
+A map with ``action`` is a system action (``{"action": "call_component_action",
+"component": c, "method": m, "kwargs": {...}}`` calls another component's action).
+With a node, the runner runs system actions in a worker thread (they wait for service
+replies the component's executor thread must process; see
+:mod:`sugarcoat.core.fallback_runner`); own methods run inline on the executor thread.
 """
 
 from __future__ import annotations
@@ -115,7 +118,7 @@ def _item_from_data(item: Any, owner: str | None = None) -> Callable[[], Any]:
             )
         return MethodRef(method if dot else item)
     if isinstance(item, dict):
-        if "method" in item:
+        if "method" in item and "action" not in item:
             return MethodRef(str(item["method"]), item.get("kwargs") or {})
         name = item.get("action")
         params = {k: v for k, v in item.items() if k != "action"}

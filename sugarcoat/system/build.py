@@ -342,9 +342,13 @@ def _fallbacks_dict(comp: ComponentSpec, topics: Mapping[str, Any],
             continue
         items: list[Any] = []
         for a in fb.do:
-            if a.is_component_method:
+            if a.is_component_method and a.component == comp.name:
                 items.append({"method": a.method, "kwargs": _alias_live(dict(a.params), topics)}
                              if a.params else a.method)
+            elif a.is_component_method:  # another component's action: over ExecuteMethod
+                items.append({"action": "call_component_action",
+                              "component": nodes.get(str(a.component), a.component),
+                              "method": a.method, "kwargs": _alias_live(dict(a.params), topics)})
             else:
                 params = _alias_live(_params_for_runtime(a.params), topics)
                 topic = params.get("topic")
@@ -374,7 +378,8 @@ def _launcher_giveup(comp: ComponentSpec, topics: Mapping[str, Any]) -> Any:
     """The ``on_giveup`` system actions the Launcher runs itself when a component process
     has spent its restart budget (the process is gone: its own methods cannot run)."""
     giveup = comp.fallbacks.on_giveup if comp.fallbacks is not None else None
-    acts = [_monitor_action(a, topics) for a in giveup.do if not a.is_component_method] \
+    acts = [_monitor_action(a, topics) for a in giveup.do
+            if not (a.is_component_method and a.component == comp.name)] \
         if giveup is not None else []
     if not acts:
         return None

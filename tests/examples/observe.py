@@ -112,16 +112,17 @@ class RunOutcome:
 
     def why(self) -> str:
         """A failure message: what was not observed and the end of the output."""
-        return f"not observed: {self.missing}\n{self.output[-3000:]}"
+        return f"not observed: {self.missing}\n{self.output[-6000:]}"
 
 
 def run_and_observe(args: Sequence[str], checks: list[Check], timeout: float = 30.0,
-                    linger: float = 0.0) -> RunOutcome:
-    """``sugar run ARGS`` until every check held (or ``timeout`` s), then ``linger`` s
-    more (to see what must not happen again), then SIGINT it."""
+                    linger: float = 0.0, command: Sequence[str] | None = None) -> RunOutcome:
+    """``sugar run ARGS`` (or ``command``: any argv) until every check held (or ``timeout``
+    s), then ``linger`` s more (to see what must not happen again), then SIGINT it."""
     observer = Observer(checks)
     started = time.monotonic()
-    proc = subprocess.Popen([SUGAR, "run", *args], stdout=subprocess.PIPE,
+    argv = list(command) if command is not None else [SUGAR, "run", *args]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     children: set[int] = set()
     ok = False
