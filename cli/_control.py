@@ -14,7 +14,7 @@ from typing import Annotated, Any, TypeVar
 import typer
 from rich.table import Table
 from rich.text import Text
-from sugarcoat.cli._output import EXIT_INVALID, EXIT_USAGE, fail
+from sugarcoat.cli._output import EXIT_INVALID, EXIT_USAGE, fail, keep_stdout_clean
 
 __all__ = [
     "Timeout",
@@ -40,10 +40,14 @@ SystemArg = Annotated[str | None, typer.Argument(
 
 @contextlib.contextmanager
 def client_session() -> Iterator[Any]:
-    """A :class:`ControlClient`; control errors become messages and exit codes."""
+    """A :class:`ControlClient`; control errors become messages and exit codes.
+
+    ROS runs in this process from here: the middleware's writes to stdout go to stderr
+    (:func:`~sugarcoat.cli._output.keep_stdout_clean`)."""
     from sugarcoat.control.client import ControlClient
     from sugarcoat.errors import ControlError, NoSuchSystemError
 
+    keep_stdout_clean()
     client = ControlClient()
     try:
         yield client

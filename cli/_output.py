@@ -8,6 +8,7 @@ unreadable file. Nothing here prints a traceback.
 from __future__ import annotations
 
 import enum
+import os
 import sys
 from collections.abc import Iterable
 from typing import Any, NoReturn
@@ -23,6 +24,7 @@ __all__ = [
     "OutputFormat",
     "console",
     "err_console",
+    "keep_stdout_clean",
     "print_error",
     "fail",
     "exit_with",
@@ -61,6 +63,39 @@ def console() -> Console:
 def err_console() -> Console:
     """A console on the current stderr."""
     return Console(file=sys.stderr, soft_wrap=True, highlight=False)
+
+
+_clean_stdout = False
+
+
+def keep_stdout_clean() -> None:
+    """From now on only this program's own output reaches stdout; the rest goes to stderr.
+
+    A verb that runs ROS in this process (the control verbs, ``sugar test --live``) or
+    loads component modules hosts code that writes to file descriptor 1 directly: the
+    middleware (a Fast DDS ``[RTPS_TRANSPORT_SHM Error]``, an ``[XMLPARSER Error]`` about a
+    profile file), rclpy's C side, a C extension. Written into the verb's stdout, that
+    would break a ``--format json`` document or a table a script reads. So descriptor 1
+    becomes a copy of stderr for the rest of the process, and ``sys.stdout`` writes
+    (line-buffered) to a saved copy of the real stdout. Never undone: the middleware also
+    writes at teardown, after the verb's output. A no-op when ``sys.stdout`` is not
+    descriptor 1 (typer's CliRunner, pytest's capture, an embedding program) and after
+    the first call.
+    """
+    global _clean_stdout
+    if _clean_stdout:
+        return
+    try:
+        if sys.stdout.fileno() != 1:
+            return
+    except (AttributeError, OSError, ValueError):  # io.UnsupportedOperation is an OSError
+        return
+    sys.stdout.flush()
+    real = os.dup(1)
+    os.dup2(2, 1)
+    sys.stdout = open(real, "w", buffering=1, encoding=sys.stdout.encoding,  # noqa: SIM115
+                      errors=sys.stdout.errors)
+    _clean_stdout = True
 
 
 def plain(value: Any) -> Any:

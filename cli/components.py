@@ -18,6 +18,7 @@ from sugarcoat.cli._output import (
     OutputFormat,
     console,
     exit_with,
+    keep_stdout_clean,
     plain,
     print_error,
 )
@@ -102,6 +103,8 @@ def components(
     from sugarcoat.errors import ComponentError
     from sugarcoat.system.registry import default_registry
 
+    if fmt is OutputFormat.json:
+        keep_stdout_clean()  # loading a component type imports its module (C code too)
     registry = default_registry()
     wanted = names or registry.component_names()
     code = 0

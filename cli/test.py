@@ -21,6 +21,7 @@ from sugarcoat.cli._output import (
     EXIT_OK,
     EXIT_USAGE,
     exit_with,
+    keep_stdout_clean,
     print_error,
     write_output,
 )
@@ -81,6 +82,8 @@ def test(
     files = _expand(scenarios)
     if not files:
         exit_with(EXIT_USAGE)
+    if live:
+        keep_stdout_clean()  # ROS runs in this process: the middleware's stdout → stderr
     for name in files:
         try:
             loaded = load_scenario(name, system)
