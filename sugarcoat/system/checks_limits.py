@@ -96,13 +96,13 @@ class _Limits:
         except LimitError as exc:
             self._report(path, exc, report_at)
 
-    def name(self, value: Any, path: PathT, what: str, maximum: int, key: bool = False
+    def name(self, value: Any, path: PathT, what: str, maximum: int, key: bool = False,
+             hint: str = "ROS limits the length of node and topic names: use a shorter name"
              ) -> None:
         if isinstance(value, str) and len(value) > maximum and \
                 not self.rep.has_errors_under(path):
             self.rep.error(path, f"{what} is {len(value)} characters long; the limit is "
-                           f"{maximum}", "ROS limits the length of node and topic names: "
-                           "use a shorter name", stage=_STAGE, key=key)
+                           f"{maximum}", hint, stage=_STAGE, key=key)
 
     def config(self, cfg: Any, path: PathT) -> None:
         for key, maximum in RATE_FIELDS.items():
@@ -150,6 +150,13 @@ class _Limits:
         self.seconds(restart, "backoff", rpath, "restart backoff", MAX_WAIT_S)
         self.seconds(restart, "max_backoff", rpath, "restart max_backoff", MAX_WAIT_S)
         self.seconds(restart, "window", rpath, "restart window", MAX_PERIOD_S, positive=True)
+        for name in _m(data.get("hosts")):
+            # the control plane and the run lock name a share by its first 64 characters
+            # (control.names.ros_token): two longer names could be one host
+            self.name(name, ("hosts", name), "the host name", MAX_NAME_CHARS, key=True,
+                      hint="a host's share is named by at most 64 characters in the "
+                      "control plane (two longer names could be one host): use a shorter "
+                      "name")
         for key, topic in _m(data.get("topics")).items():
             self.topic(topic, ("topics", key))
         for name, comp in _m(data.get("components")).items():

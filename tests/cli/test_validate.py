@@ -146,3 +146,14 @@ def test_the_console_script_runs(tmp_path: Path) -> None:
     assert proc.returncode == 1
     assert f"{bad}:9:10: error: unknown component 'planer'" in proc.stdout
     assert "Traceback" not in proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("case", ["invalid-hosts-duplicate-name.yaml",
+                                  "invalid-hosts-name-too-long.yaml"])
+def test_duplicate_host_names_are_located_errors_exit_1(case: str) -> None:
+    path = ROOT / "tests" / "system" / "cases" / case
+    res = runner.invoke(app, ["validate", str(path)])
+    assert res.exit_code == 1, res.output
+    first = res.stdout.splitlines()[0]
+    assert first.startswith(f"{path}:") and ": error: " in first and " @ hosts." in first
+    assert "  hint: " in res.stdout
