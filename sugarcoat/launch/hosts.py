@@ -9,10 +9,12 @@ over the control plane (:mod:`sugarcoat.control.peers`):
   is a :class:`RemoteAwareGraph`); nothing starts a copy of it;
 * lifecycle requests (``start``/``stop``/``restart`` actions of the Monitor) for components
   of another host go to that host's ``ControlCommand`` services, as ``sugar start`` does;
-* on the main host, liveness: a host silent for more than
+* liveness: on the main host, a host silent for more than
   :data:`~sugarcoat.control.peers.LOST_AFTER` seconds is lost — its components are shown
   ``lost`` in this host's state sample and the ``on_host_lost`` actions run (once per loss);
-  when its samples come back, it is seen again.
+  when its samples come back, it is seen again. Every other host watches the main host
+  the same way (its components shown ``lost``, a warning that the system's events do not
+  run meanwhile), without actions: ``on_host_lost`` is the main host's.
 """
 
 from __future__ import annotations
@@ -124,9 +126,8 @@ class HostShare:
             for action in self.on_host_lost:
                 if getattr(action, "is_system_action", False) and action.context is None:
                     action.bind(self._ctx)  # early: e.g. a publisher is discovered by then
-            self._thread = threading.Thread(target=self._watch, name="sugar-hosts",
-                                            daemon=True)
-            self._thread.start()
+        self._thread = threading.Thread(target=self._watch, name="sugar-hosts", daemon=True)
+        self._thread.start()
 
     def close(self) -> None:
         """Stop watching."""
@@ -140,18 +141,23 @@ class HostShare:
                 pass
             self._ctx = None
 
-    # --- liveness (main host) -------------------------------------------------------------
+    # --- liveness (the main host watches every host; the others watch the main host) ----
     def _watch(self) -> None:
         from sugarcoat.control.peers import CHECK_PERIOD
 
         while not self._stop.wait(CHECK_PERIOD):
             lost, back = self.peers.check()
+            if not self.is_main:  # the other hosts are the main host's to watch
+                lost = [h for h in lost if h == self.main_host]
+                back = [h for h in back if h == self.main_host]
             for host in lost:
                 self.lost_hosts.append(host)
-                _log.warning("host %s of system %s is lost (no state for more than %.1f s): "
-                             "its components %s", host, self._launcher.name,
-                             self.peers.lost_after, ", ".join(self.hosts.get(host, [])))
-                for action in self.on_host_lost:
+                _log.warning("%shost %s of system %s is lost (no state for more than %.1f s): "
+                             "its components %s%s", "" if self.is_main else "main ", host,
+                             self._launcher.name, self.peers.lost_after,
+                             ", ".join(self.hosts.get(host, [])),
+                             "" if self.is_main else "; the system's events do not run")
+                for action in self.on_host_lost if self.is_main else ():
                     try:
                         action()
                     except Exception:

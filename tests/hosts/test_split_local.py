@@ -98,3 +98,33 @@ def test_split_over_two_hosts(shares: dict[str, Share], client: ControlClient) -
     back = wait_until(lambda: _rows(client).get("battery", {}).get("phase") == "running",
                       60.0)
     assert back, f"battery not seen again:\n{shares['robot'].output()}"
+
+
+def test_the_other_hosts_watch_the_main_host(shares: dict[str, Share],
+                                              client: ControlClient) -> None:
+    """kill -9 of the main host's launcher: robot reports base lost within 3 s (its state
+    shows base's components ``lost``), runs no ``on_host_lost`` (the main host's), and sees
+    base again when it is back."""
+    base, robot = shares["base"], shares["robot"]
+    up = wait_until(lambda: {n for n, r in _rows(client).items()
+                             if r["lifecycle_state"] == "active"} == {"battery", "driver"},
+                    60.0)
+    assert up, f"not both active:\nbase:\n{base.output()}\nrobot:\n{robot.output()}"
+    base.kill()
+    killed = time.monotonic()
+    lost = wait_until(lambda: (r := _rows(client).get("driver", {})).get("phase") == "lost"
+                      and r["from"] == "robot", 10.0, period=0.05)
+    took = time.monotonic() - killed
+    assert lost, f"driver never shown lost by robot:\n{robot.output()}"
+    assert took <= 3.0, f"lost reported after {took:.2f} s"
+    assert wait_until(lambda: "main host base of system split_demo is lost"
+                      in robot.output(), 5.0), robot.output()
+    assert "on_host_lost ran" not in robot.output()
+    again = base.log_path.parent / "again"
+    again.mkdir()
+    shares["base_killed"] = base
+    shares["base"] = Share("base", again)
+    assert wait_until(lambda: "host base of system split_demo is back" in robot.output(),
+                      60.0), robot.output()
+    assert wait_until(lambda: _rows(client).get("driver", {}).get("phase") == "running",
+                      60.0), shares["base"].output()
