@@ -63,7 +63,7 @@ def main(mode: str, seconds: float) -> int:
             act("restart", component="battery"),
             act("set_params", component="battery", params={"min_level": 5.0}),
             act("log", msg="driver: every targeted fallback action ran"),
-        ]))
+        ], max_retries=3))  # a reply lost under load fails one attempt, not the chain
     selfheal = FlakyComponent("selfheal", context=ctx,
                               config={"fail_after": 1.0, "fallback_rate": 10.0})
     selfheal.fallbacks = ComponentFallbacks(

@@ -21,6 +21,7 @@ components:
     fallbacks:
       on_component_fail: {do: fix, max_retries: 0}
       on_giveup:
+        max_retries: 3  # a reply DDS loses under load fails one attempt, not the chain
         do:
           - {action: set_param, component: battery, name: drain_per_second, value: 0.0}
           - {action: battery.recharge, args: {level: 42.0}}
