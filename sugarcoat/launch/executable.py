@@ -19,6 +19,10 @@ loop (as threads mode drives transitions), then publishes its status at 20 Hz fo
 does not wait for the launcher's service calls to reach a participant that replaced a
 SIGKILLed one (docs/performance.md, P4).
 
+With ``--standby FD --parent-pid PID`` the process is a warm spare
+(:mod:`sugarcoat.launch.spare`): it imports what every component needs, waits for the
+launcher's go message on socket ``FD`` and then runs as the component that message names.
+
 Exit codes: 0 clean end, 2 bad arguments/description, 3 the component could not be built,
 4 the ``--autostart`` transitions failed.
 """
@@ -38,7 +42,7 @@ from typing import Any
 
 from sugarcoat.core.rclpy_adapter import has_lifecycle, state_label_or
 
-__all__ = ["exit_now", "main", "set_parent_death_signal", "load_description_text"]
+__all__ = ["exit_now", "main", "set_parent_death_signal", "load_description_text", "trace"]
 
 PR_SET_PDEATHSIG = 1
 EXIT_USAGE = 2
@@ -57,6 +61,18 @@ def set_parent_death_signal(sig: int = signal.SIGKILL) -> bool:
         return libc.prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) == 0
     except (OSError, AttributeError):
         return False
+
+
+def trace(event: str) -> None:
+    """Append ``PID EVENT MONOTONIC`` to the file ``$SUGARCOAT_SPAWN_TRACE`` names, if
+    any (the start-up steps of a component process, for ``bench/p4_recovery.py``)."""
+    path = os.environ.get("SUGARCOAT_SPAWN_TRACE")
+    if path:
+        try:
+            with open(path, "a", encoding="utf-8") as fh:
+                fh.write(f"{os.getpid()} {event} {time.monotonic():.6f}\n")
+        except OSError:
+            pass
 
 
 def load_description_text(value: str) -> str:
@@ -99,6 +115,7 @@ def _autostart(node: Any, target: str, stop: threading.Event) -> bool:
             print(f"sugarcoat-component: autostart {label} failed "
                   f"(state {_lifecycle_label(node)})", file=sys.stderr)
             return False
+        trace(f"{label}d")
     status = getattr(node, "_status_pub", None)
     end = time.monotonic() + ANNOUNCE_S
     while status is not None and time.monotonic() < end and not stop.wait(0.05):
@@ -130,7 +147,13 @@ def _forward_firings(node: Any) -> Any:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sugarcoat-component`` console script."""
     set_parent_death_signal()
-    args = _parse(argv)
+    given = list(sys.argv[1:] if argv is None else argv)
+    if given[:1] == ["--standby"]:  # a warm spare (sugarcoat.launch.spare)
+        from sugarcoat.launch.spare import standby
+
+        return standby(given[1:], main)
+    trace("main")
+    args = _parse(given)
     parent = args.parent_pid
     if parent is not None and os.getppid() != parent:
         return 0  # the launcher died before prctl took effect
@@ -165,12 +188,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     rclpy.init(args=ros_log_args(sys.argv[0], spec.rclpy_log_level),
                signal_handler_options=SignalHandlerOptions.NO)
+    trace("init")
     try:
         try:
             node = spec.build()
         except Exception as exc:
             print(f"sugarcoat-component: cannot build {spec.name!r}: {exc}", file=sys.stderr)
             return EXIT_BUILD
+        trace("built")
         built.append(node)
         firings = _forward_firings(node)
         events = not list(getattr(node, "guards", []))

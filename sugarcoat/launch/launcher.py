@@ -70,6 +70,9 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
             requests to other hosts, host liveness on the main host.
         transport: processes mode: ``auto`` gives the children the transport profile of
             :mod:`sugarcoat.launch.transport`; ``default`` leaves the middleware's defaults.
+        spare: processes mode: warm spare processes kept for restarts (``True``: one,
+            ``False``/0: none; :mod:`sugarcoat.launch.spare`); none with the restart policy
+            ``never``.
         discovery_wait: seconds (from the creation of its ROS context) during which the
             graph is watched for nodes with its components' names before the first
             transition (default ``$SUGARCOAT_DISCOVERY_WAIT`` or 1 s; see
@@ -93,6 +96,7 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         share: Any = None,
         transport: str = "auto",
         discovery_wait: float | None = None,
+        spare: bool | int = True,
     ) -> None:
         if activation_timeout is None:  # upstream's default: ours
             activation_timeout = 10.0
@@ -123,6 +127,7 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         self._control: Any = None
         self._run_lock: Any = None
         self.transport = transport
+        self.spare = max(0, int(spare))
         self._suffix = f"{os.getpid()}_{next(_instances)}"
         self._components: list[Any] = []
         self._depends_on: dict[str, list[str]] = {}
@@ -242,6 +247,7 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
                 activation_timeout=self.activation_timeout,
                 node_name=f"{self.name}_launcher_{self._suffix}",
                 transport=self.transport,
+                spare=self.spare,
             )
             backend.giveup_handlers.append(self._run_giveup)
             return backend

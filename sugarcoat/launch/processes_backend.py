@@ -11,7 +11,9 @@ once it answers ``get_state`` this backend activates it if it was ACTIVE (the co
 re-arms its events on activate). The children get the transport of
 :mod:`sugarcoat.launch.transport` (UDP with big socket buffers plus shared memory) unless
 the user configured the middleware. A process that does not come back within the
-activation timeout is killed and counts as one more failure. Past ``max_restarts`` the
+activation timeout is killed and counts as one more failure. A respawn takes a warm spare
+(:mod:`sugarcoat.launch.spare`) when one is ready: ``spare`` of them are kept once the
+bring-up is over (none when the restart policy is ``never``). Past ``max_restarts`` the
 component's ``on_giveup`` system actions (log, publish...) run here, in the launcher.
 """
 
@@ -56,6 +58,8 @@ class ProcessesBackend:
         node_name: name of the launcher's own node.
         transport: ``auto`` (our profile for the children) or ``default`` (the
             middleware's defaults): :mod:`sugarcoat.launch.transport`.
+        spare: warm spare processes kept for restarts (0: none; none either with the
+            restart policy ``never``).
     """
 
     mode = "processes"
@@ -68,6 +72,7 @@ class ProcessesBackend:
         activation_timeout: float = 10.0,
         node_name: str = "sugarcoat_launcher",
         transport: str = "auto",
+        spare: int = 1,
     ) -> None:
         import rclpy
         from rclpy.context import Context
@@ -110,6 +115,7 @@ class ProcessesBackend:
             env=lambda _name: self.transport.environment(
                 participant_id=self.transport.next_participant_id()),
             autostart=lambda name: "inactive",  # activate stays the launcher's call
+            spares=int(spare) if policy.policy != "never" else 0,
         )
         for spec in specs:
             self.supervisor.add(spec)
@@ -149,6 +155,14 @@ class ProcessesBackend:
         self.driver.submit(self._recover, name)
 
     def _recover(self, name: str) -> bool:
+        """See :meth:`_bring_back`; then a new spare may be started."""
+        try:
+            return self._bring_back(name)
+        finally:
+            if self.supervisor.spares is not None:
+                self.supervisor.spares.release(name)
+
+    def _bring_back(self, name: str) -> bool:
         """Wait until a respawned process brought itself to its wanted state, or fail it.
 
         The process was started with ``--autostart inactive``: it configures itself while
@@ -175,7 +189,9 @@ class ProcessesBackend:
                 armed = True
             state = self.driver.get_state_now(name, _PROBE_S)
             if state in ("inactive", "active"):
+                self.supervisor.note(name, "answered")
                 self._reach(name, deadline)
+                self.supervisor.note(name, "reached")
                 ok = state == target or (target == "active" and self.driver.transition_now(
                     name, "activate", max(0.05, deadline - time.monotonic())))
                 break
@@ -249,6 +265,8 @@ class ProcessesBackend:
 
         reached = bring_up(graph, self.driver, list(targets), timeout, abort=check,
                            on_active=running, retries=retries)
+        if self.supervisor.spares is not None:
+            self.supervisor.spares.enable()  # after the cold start, never during it
         for name in graph.names:
             if name not in targets:
                 self.wanted[name] = "inactive"

@@ -14,6 +14,10 @@ detection when none came since), and it is either stopped (SIGSTOP) or fails
 the ``confirm_hang`` probe (a deadlock); it is SIGKILLed and handled as a failure.
 Children run in their own session, so a terminal's Ctrl-C reaches only the launcher, which
 then shuts them down in order.
+
+With ``spares`` > 0 the thread also keeps the warm spares of :mod:`sugarcoat.launch.spare`
+(``Supervisor.spares``): a restart takes a ready one instead of a cold spawn; they are
+killed when the shutdown begins.
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ from typing import Any
 from sugarcoat.errors import LaunchError
 from sugarcoat.launch.description import ComponentSpec
 from sugarcoat.launch.policy import RestartPolicy, RestartTracker
+from sugarcoat.launch.spare import SparePool
 
 __all__ = ["Supervisor", "ChildProcess", "clean_shm"]
 
@@ -66,6 +71,7 @@ class ChildProcess:
     probe_count: int = 0  # heartbeats seen when the probe was sent
     spawned_at: float | None = None
     autostart: str | None = None  # "active"|"inactive": the child brings itself there
+    env: dict[str, str] | None = None  # the environment of the current process
     history: list[dict[str, Any]] = field(default_factory=list)
 
     @property
@@ -105,6 +111,7 @@ class Supervisor:
             that recovery does not wait for the launcher's lifecycle service calls to reach
             the new process (slow after a SIGKILL: docs/performance.md, P4). First starts
             are always driven by the launcher (dependency order).
+        spares: warm spare processes kept for restarts (0: none).
     """
 
     def __init__(
@@ -119,6 +126,7 @@ class Supervisor:
         confirm_hang: Callable[[str], Future[bool]] | None = None,
         env: dict[str, str] | Callable[[str], dict[str, str]] | None = None,
         autostart: Callable[[str], str | None] | None = None,
+        spares: int = 0,
     ) -> None:
         self.policy = policy
         self.hang_timeout = hang_timeout
@@ -131,6 +139,7 @@ class Supervisor:
         self._env = env
         self._autostart = autostart
         self.children: dict[str, ChildProcess] = {}
+        self.spares = SparePool(spares) if spares > 0 else None
         self._commands: queue.Queue[tuple[Callable[[], Any], Future[Any]]] = queue.Queue()
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -160,6 +169,11 @@ class Supervisor:
             child.armed_at = time.monotonic()
             if expect and child.phase == "starting":
                 child.phase = "running"
+
+    def note(self, name: str, event: str) -> None:
+        """Add ``event`` (now) to the history of ``name``."""
+        with self._lock:
+            self.children[name].history.append({"event": event, "t": time.monotonic()})
 
     def mark_running(self, name: str) -> None:
         """The component reached ACTIVE: supervise it (restarts, heartbeat)."""
@@ -196,8 +210,10 @@ class Supervisor:
         return True
 
     def begin_shutdown(self) -> None:
-        """No more restarts: every exit from now on is expected."""
+        """No more restarts: every exit from now on is expected; the spares are killed."""
         with self._lock:
+            if self.spares is not None:
+                self.spares.kill_all()
             for child in self.children.values():
                 child.restart_at = None
                 if child.phase not in ("exited", "gave_up"):
@@ -249,6 +265,9 @@ class Supervisor:
 
     def close(self) -> None:
         """Stop the supervisor thread (after the children are gone) and clean up."""
+        with self._lock:
+            if self.spares is not None:
+                self.spares.kill_all()
         self._stop.set()
         self._wake.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
@@ -322,17 +341,25 @@ class Supervisor:
             return dict(self._env(name))
         return dict(os.environ if self._env is None else self._env)
 
-    def _spawn(self, child: ChildProcess) -> int:
-        child.proc = subprocess.Popen(  # noqa: S603 - argv list, no shell
-            self._argv(child), env=self._child_env(child.name),
-            start_new_session=True,
-        )
-        child.spawned_at = time.monotonic()
+    def _spawn(self, child: ChildProcess, restart: bool = False) -> int:
+        argv, env = self._argv(child), self._child_env(child.name)
+        if restart and self.spares is not None:
+            self.spares.hold(child.name)  # no new spare until the recovery is over
+        spare = self.spares.take(env) if restart and self.spares is not None else None
+        if spare is not None and self.spares is not None and self.spares.go(spare, argv, env):
+            child.proc = spare.proc  # already our child: waitpid, pid, hang detection
+        else:
+            spare = None
+            child.proc = subprocess.Popen(  # noqa: S603 - argv list, no shell
+                argv, env=env, start_new_session=True,
+            )
+        child.spawned_at, child.env = time.monotonic(), env
         child.killed = False
         child.restart_at = None
         child.expect_heartbeat = False
         child.hb_baseline = child.hb_spawn = self._hb(child.name)[0]
-        child.history.append({"event": "spawn", "pid": child.proc.pid, "t": child.spawned_at})
+        child.history.append({"event": "spawn", "pid": child.proc.pid, "t": child.spawned_at,
+                              "spare": spare is not None})
         return child.proc.pid
 
     def _spawn_all(self) -> dict[str, int]:
@@ -377,13 +404,17 @@ class Supervisor:
                         child.phase = "restarting"
                         child.restart_at = now + delay
                         child.history.append({"event": "scheduled", "delay": delay, "t": now})
-                elif child.phase == "restarting" and child.restart_at is not None:
+                if child.phase == "restarting" and child.restart_at is not None:
+                    # due now (no backoff: in the very tick that saw the exit)
                     if now >= child.restart_at:
                         child.autostart = self._autostart(child.name) if self._autostart \
                             else None
-                        self._spawn(child)
+                        self._spawn(child, restart=True)
                         child.phase = "running"
                         respawned.append(child.name)
+            if self.spares is not None:
+                self.spares.keep(busy=any(c.phase == "restarting"
+                                          for c in self.children.values()))
         for name, code, hung in exits:
             if self._on_exit:
                 self._on_exit(name, code, hung)
