@@ -1,7 +1,8 @@
 """Helpers for tests and benchmarks of Sugarcoat systems (no rclpy at import).
 
 Process helpers read /proc (Linux): :func:`pid_alive`, :func:`children_of`,
-:func:`descendants`, :func:`proc_state`; :func:`wait_until` polls a predicate with a deadline.
+:func:`descendants`, :func:`proc_state`, :func:`spares_of` (a launcher's warm spare
+processes); :func:`wait_until` polls a predicate with a deadline.
 :func:`isolate_ros` gives the calling process a ROS domain that no other process on this
 machine using the same helper holds, and limits discovery to localhost, so that parallel
 test sessions, pytest workers and benchmarks never see each other's nodes.
@@ -26,6 +27,7 @@ __all__ = [
     "pid_alive",
     "children_of",
     "descendants",
+    "spares_of",
 ]
 
 _HELD: list[IO[str]] = []  # open lock files: the claims, held for the process' life
@@ -123,4 +125,20 @@ def descendants(pid: int) -> list[int]:
         kids = children_of(todo.pop())
         out.extend(kids)
         todo.extend(kids)
+    return out
+
+
+def spares_of(pid: int, ready: bool = True) -> list[int]:
+    """The live warm spares (``sugarcoat.launch.spare``) among the descendants of ``pid``,
+    known by their command line (``... --standby FD --parent-pid PID``, plus ``--ready``
+    once warm; ``ready``: only those). A spare that became a component shows the
+    component's command line and is no longer one."""
+    out = []
+    for kid in descendants(pid):
+        try:
+            argv = Path(f"/proc/{kid}/cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        if b"--standby" in argv and (not ready or b"--ready" in argv) and pid_alive(kid):
+            out.append(kid)
     return out

@@ -138,6 +138,12 @@ def test_restart_autostarts_with_the_transport_profile(system):
     assert wait_until(lambda: _active(la, "p_sensor", first_pid), 15.0), la.status()["p_sensor"]
     new = la.status()["p_sensor"].pid
     argv, env = _proc_argv_env(new)
+    child = la.backend.supervisor.children["p_sensor"]
+    if [h for h in child.history if h["event"] == "spawn" and h["pid"] == new][-1]["spare"]:
+        # a warm spare's /proc environ is the one it was started with; it replaced its
+        # os.environ with this one before rclpy.init (tests/launch/test_spare.py)
+        assert child.env is not None
+        env = child.env
     assert argv[argv.index("--autostart") + 1] == "inactive"
     # another participant id than the killed process (its ports: docs/performance.md, P4)
     again = env["FASTRTPS_DEFAULT_PROFILES_FILE"]

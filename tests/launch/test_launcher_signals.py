@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from sugarcoat.testing import spares_of
 from tests.launch.helpers import REPO, children_of, pid_alive, wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
@@ -67,7 +68,9 @@ def run(tmp_path):
 def test_signal_shuts_processes_down_cleanly(run, sig):
     r = run("processes")
     info = r.wait_ready()
-    assert len(r.children) == 3 and set(r.children) == set(children_of(info["pid"]))
+    # (a warm spare may be there too: it is started once the bring-up is over)
+    assert len(r.children) == 3 and set(r.children) == set(children_of(info["pid"])) - set(
+        spares_of(info["pid"], ready=False))
     r.proc.send_signal(sig)
     code, out, err = r.finish()
     assert code == 0, err
