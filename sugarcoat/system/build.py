@@ -456,6 +456,7 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
             backoff=restart.backoff, max_backoff=restart.max_backoff),
         "name": model.name,
         "transport": model.launch.transport,
+        "spare": model.launch.spare,
     }
     if host is not None:
         from sugarcoat.launch.hosts import HostShare

@@ -152,6 +152,9 @@ class LaunchSpec:
                            "shared-memory segments for large-message topics), large, or "
                            "default (the middleware's)", default="auto",
                            schema={"enum": ["auto", "large", "default"]})
+    spare: bool = field("processes mode: keep one pre-started process that a restarted "
+                        "component takes over (faster recovery; costs the memory of one "
+                        "idle process)", default=True, schema={"type": "boolean"})
     loc: Loc | None = _loc()
 
 
