@@ -18,6 +18,14 @@ process's spawn → first message at the same subscriber (best of five spawns).
 Top-level ``ratio``: the largest of the ratios against the cold start (goal 1.5); the
 ratios against the bare publisher (goal 3) are in ``extra``, and ``met`` covers both.
 
+Warm spare (``launch.spare``, default on; ``P4_SPARE=0`` turns it off): before each kill
+the round waits (up to 30 s) until the launcher has a ready spare, so every respawn is
+the spare's (counted in the notes); cold spawns are what ``P4_SPARE=0`` measures. Where
+the time goes: every component process appends its start-up steps to
+``$SUGARCOAT_SPAWN_TRACE`` (``sugarcoat.launch.executable.trace``), the supervisor's
+history has the exit, the spawn and the recovery's steps; the notes give the medians
+from the kill (hang: from the supervisor's kill) to each step.
+
 Controls (raw rclpy only, same subscriber): the bare publisher killed with SIGKILL and
 spawned again (spawn → first message), and the ``std_srvs/Trigger`` server of
 ``shared/notes/p4-recovery.md`` (first start / after SIGKILL → first answer).
@@ -32,6 +40,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -46,6 +55,9 @@ _REPO = Path(__file__).resolve().parents[1]
 RANGES = {"default": "", "LOCALHOST": "LOCALHOST"}
 #: a message arriving this soon after a kill is one in flight from the dead process
 _IN_FLIGHT = 0.1
+#: the steps of a recovery, in order: (label, where it is read)
+STEPS = ("exit seen", "spawn/go", "main", "rclpy.init", "node built", "configured",
+         "get_state answered", "Monitor reached", "ACTIVE", "data")
 
 
 _OBSERVER = r"""
@@ -140,6 +152,7 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
     t0 = time.monotonic()
     la = Launcher(activation_timeout=60.0, name=f"p4_{tag}", hang_timeout=1.0,
                   transport=os.environ.get("P4_TRANSPORT", "auto"),
+                  spare=os.environ.get("P4_SPARE", "1") != "0",
                   restart_policy=RestartPolicy("on-failure", max_restarts=100, backoff=0.0))
     try:
         la.add_pkg([spec], multiprocessing=True)
@@ -158,6 +171,12 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
                 notes.append(f"round {tag}: not ACTIVE before {'hang' if hang else 'kill'}"
                              f" {k}: {info}")
                 return False
+            spares = la.backend.supervisor.spares
+            if spares is not None:  # measure the spare's path: wait for a ready one
+                limit = time.monotonic() + 30.0
+                while not spares.pids(ready_only=True) and time.monotonic() < limit:
+                    time.sleep(0.02)
+            spare = spares.pids(ready_only=True) if spares is not None else []
             if hang:  # hang detection is armed by a heartbeat of this incarnation
                 child = la.backend.supervisor.children[NAME]
                 hb = la.backend.driver.heartbeat
@@ -190,10 +209,52 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
             key = "hang" if hang else "kill"
             out[f"{key}_active"].append(active - t1)
             out[f"{key}_data"].append(data - t1)
+            new = la.status()[NAME].pid
+            out["via_spare"].append(1.0 if new in spare else 0.0)
+            out[f"{key}_steps"].append(_steps(la, new, t1, active, data))
             time.sleep(0.2)
     finally:
         la.stop()
     return True
+
+
+def _spawn_trace(pid: int | None) -> dict[str, float]:
+    """The start-up steps ``pid`` wrote to ``$SUGARCOAT_SPAWN_TRACE`` (the first of each)."""
+    out: dict[str, float] = {}
+    path = os.environ.get("SUGARCOAT_SPAWN_TRACE")
+    if not path or not os.path.exists(path):
+        return out
+    for line in Path(path).read_text(encoding="utf-8").splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[0] == str(pid):
+            out.setdefault(parts[1], float(parts[2]))
+    return out
+
+
+def _steps(la: Any, pid: int | None, t1: float, active: float, data: float) -> list[float]:
+    """Seconds from ``t1`` to each of :data:`STEPS` for the process ``pid`` (nan: not
+    seen)."""
+    hist = [h for h in la.backend.supervisor.children[NAME].history if h["t"] >= t1]
+
+    def first(event: str) -> float:
+        return next((h["t"] for h in hist if h["event"] == event), float("nan"))
+
+    own = _spawn_trace(pid)
+    at = [first("exit"), first("spawn"), own.get("main", float("nan")),
+          own.get("init", float("nan")), own.get("built", float("nan")),
+          own.get("configured", float("nan")), first("answered"), first("reached"),
+          active, data]
+    return [round(x - t1, 4) for x in at]
+
+
+def _steps_note(rows: list[list[float]]) -> str:
+    import math
+
+    cols = []
+    for i, label in enumerate(STEPS):
+        xs = [r[i] for r in rows if not math.isnan(r[i])]
+        cols.append(f"{label} {_med(xs):.3f}" if xs else f"{label} –")
+    return ", ".join(cols)
 
 
 def _history(la: Any, since: float) -> str:
@@ -329,7 +390,12 @@ def measure_range(label: str, rounds: int, kills: int, raw_n: int,
     obs = Observer([f"/{NAME}/level", "/p4_raw/level"], plain)
     keys = ("cold_active", "cold_data", "kill_active", "kill_data", "hang_active", "hang_data",
             "hang_detect")
-    out: dict[str, list[float]] = {k: [] for k in keys}
+    out: dict[str, list[Any]] = {k: [] for k in keys}
+    out.update(via_spare=[], kill_steps=[], hang_steps=[])
+    if "SUGARCOAT_SPAWN_TRACE" not in os.environ:
+        fd, trace = tempfile.mkstemp(prefix="p4-spawn-", suffix=".txt")
+        os.close(fd)
+        os.environ["SUGARCOAT_SPAWN_TRACE"] = trace
     ok = True
     try:
         for r in range(rounds):
@@ -339,6 +405,8 @@ def measure_range(label: str, rounds: int, kills: int, raw_n: int,
         raw_srv = raw_respawn(raw_n, plain)
     finally:
         obs.close()
+        if os.environ.get("SUGARCOAT_SPAWN_TRACE", "").startswith(tempfile.gettempdir()):
+            Path(os.environ.pop("SUGARCOAT_SPAWN_TRACE")).unlink(missing_ok=True)
     best = min(raw_clean) if raw_clean else float("nan")
     fig: dict[str, Any] = {k: v for k, v in out.items()}
     fig.update(raw_publisher_spawn=raw_clean, raw_publisher_after_kill=raw_killed[1:],
@@ -360,6 +428,11 @@ def measure_range(label: str, rounds: int, kills: int, raw_n: int,
         f"[{label}] raw rclpy: publisher spawn → first message {_fmt(raw_clean)} s (best "
         f"{best:.2f}); after SIGKILL of the previous {_fmt(raw_killed[1:])} s; Trigger server "
         f"first answer {_fmt(raw_srv[:1])} s, after SIGKILL {_fmt(raw_srv[1:])} s")
+    notes.append(
+        f"[{label}] respawns through a warm spare: {int(sum(out['via_spare']))} of "
+        f"{len(out['via_spare'])}; medians from the kill to each step: kill: "
+        f"{_steps_note(out['kill_steps'])} s; hang (from the supervisor's kill): "
+        f"{_steps_note(out['hang_steps'])} s")
     notes.append(f"[{label}] ratios vs cold start: " + ", ".join(
         f"{k} {v:.2f}" for k, v in ratios.items())
         + f"; kill → data vs the bare publisher's best spawn: "

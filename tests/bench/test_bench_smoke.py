@@ -102,6 +102,8 @@ def test_p4_reduced_recovers_after_kill_and_hang():
         assert len(fig[key]) == 1, (key, r["notes"])
     assert len(fig["raw_publisher_spawn"]) == 2 and len(fig["raw_service_after_kill"]) == 1
     assert set(fig["ratios"]) == {"kill_active", "kill_data", "hang_active", "hang_data"}
+    assert fig["via_spare"] == [1.0, 1.0], r["notes"]  # the kill and the hang: the spare's
+    assert len(fig["kill_steps"]) == 1 and len(fig["kill_steps"][0]) == 10
 
 
 def test_p7_reduced_images_reach_the_sink():
