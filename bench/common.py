@@ -16,7 +16,7 @@ import platform
 import statistics
 import sys
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -101,11 +101,16 @@ def isolate_ros() -> int:
     return _isolate(os.path.join(tempfile.gettempdir(), "sugarcoat-bench-logs"))
 
 
-def parse_args(description: str, argv: Sequence[str] | None = None) -> argparse.Namespace:
-    """``--quick`` (≤ 60 s, smoke mode) and ``--no-save``."""
+def parse_args(description: str, argv: Sequence[str] | None = None,
+               extra: Callable[[argparse.ArgumentParser], Any] | None = None
+               ) -> argparse.Namespace:
+    """``--quick`` (≤ 60 s, smoke mode) and ``--no-save``; ``extra(parser)`` adds a
+    benchmark's own options."""
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--quick", action="store_true", help="short run (≤ 60 s), smoke mode")
     parser.add_argument("--no-save", action="store_true", help="do not write bench/results")
+    if extra is not None:
+        extra(parser)
     return parser.parse_args(argv)
 
 

@@ -18,19 +18,21 @@ process's spawn → first message at the same subscriber (best of five spawns).
 Top-level ``ratio``: the largest of the ratios against the cold start (goal 1.5); the
 ratios against the bare publisher (goal 3) are in ``extra``, and ``met`` covers both.
 
-Warm spare (``launch.spare``, default on; ``P4_SPARE=0`` turns it off): before each kill
-the round waits (up to 30 s) until the launcher has a ready spare, so every respawn is
-the spare's (counted in the notes); cold spawns are what ``P4_SPARE=0`` measures. Where
-the time goes: every component process appends its start-up steps to
-``$SUGARCOAT_SPAWN_TRACE`` (``sugarcoat.launch.executable.trace``), the supervisor's
-history has the exit, the spawn and the recovery's steps; the notes give the medians
-from the kill (hang: from the supervisor's kill) to each step.
+Warm spare (``launch.spare``): every range is measured with the spare on (the goal
+figures) and off, in the same run. A kill is a crash of a settled system, not a crash
+loop: with the spare on, each kill waits (up to 30 s) until the launcher has a ready spare
+that has been on the graph for :data:`SPARE_AGE` s; with it off, ``--settle`` s (default
+4) after the previous recovery. Where the time goes: every component process appends its
+start-up steps to ``$SUGARCOAT_SPAWN_TRACE`` (``sugarcoat.launch.executable.trace``), the
+supervisor's history has the exit, the spawn (with the spare's age) and the recovery's
+steps; the notes give the medians from the kill (hang: from the supervisor's kill) to
+each step, and go → ACTIVE / → data per kill with the spare's age.
 
 Controls (raw rclpy only, same subscriber): the bare publisher killed with SIGKILL and
 spawned again (spawn → first message), and the ``std_srvs/Trigger`` server of
 ``shared/notes/p4-recovery.md`` (first start / after SIGKILL → first answer).
 
-    python -m bench.p4_recovery [--quick]
+    python -m bench.p4_recovery [--quick] [--settle S]
 """
 
 from __future__ import annotations
@@ -58,6 +60,11 @@ _IN_FLIGHT = 0.1
 #: the steps of a recovery, in order: (label, where it is read)
 STEPS = ("exit seen", "spawn/go", "main", "rclpy.init", "node built", "configured",
          "get_state answered", "Monitor reached", "ACTIVE", "data")
+#: seconds a spare has been on the graph before a kill (Fast DDS has discovered it by then)
+SPARE_AGE = 3.5
+#: the measures of one mode (spare on / off)
+KEYS = ("cold_active", "cold_data", "kill_active", "kill_data", "hang_active", "hang_data",
+        "hang_detect")
 
 
 _OBSERVER = r"""
@@ -140,8 +147,8 @@ def _wait_active(la: Any, old: int | None, since: float, limit: float = 30.0) ->
         since = back  # a recovery of an older incarnation: wait for the next one
 
 
-def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
-           notes: list[str]) -> bool:
+def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[Any]],
+           notes: list[str], spare: bool = True, settle: float = 4.0) -> bool:
     from sugarcoat.launch import Launcher, RestartPolicy
     from sugarcoat.launch.description import ComponentSpec
 
@@ -152,7 +159,7 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
     t0 = time.monotonic()
     la = Launcher(activation_timeout=60.0, name=f"p4_{tag}", hang_timeout=1.0,
                   transport=os.environ.get("P4_TRANSPORT", "auto"),
-                  spare=os.environ.get("P4_SPARE", "1") != "0",
+                  spare=spare,
                   restart_policy=RestartPolicy("on-failure", max_restarts=100, backoff=0.0))
     try:
         la.add_pkg([spec], multiprocessing=True)
@@ -172,11 +179,14 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
                              f" {k}: {info}")
                 return False
             spares = la.backend.supervisor.spares
-            if spares is not None:  # measure the spare's path: wait for a ready one
+            if spares is not None:  # a settled system: a spare on the graph for a while
                 limit = time.monotonic() + 30.0
-                while not spares.pids(ready_only=True) and time.monotonic() < limit:
+                while not spares.pids(ready_only=True, min_age=SPARE_AGE) and \
+                        time.monotonic() < limit:
                     time.sleep(0.02)
-            spare = spares.pids(ready_only=True) if spares is not None else []
+            else:
+                time.sleep(settle)
+            ready = spares.pids(ready_only=True) if spares is not None else []
             if hang:  # hang detection is armed by a heartbeat of this incarnation
                 child = la.backend.supervisor.children[NAME]
                 hb = la.backend.driver.heartbeat
@@ -210,9 +220,14 @@ def _round(tag: str, kills: int, obs: Observer, out: dict[str, list[float]],
             out[f"{key}_active"].append(active - t1)
             out[f"{key}_data"].append(data - t1)
             new = la.status()[NAME].pid
-            out["via_spare"].append(1.0 if new in spare else 0.0)
+            out["via_spare"].append(1.0 if new in ready else 0.0)
             out[f"{key}_steps"].append(_steps(la, new, t1, active, data))
-            time.sleep(0.2)
+            spawn = [h for h in la.backend.supervisor.children[NAME].history
+                     if h["event"] == "spawn" and h["pid"] == new]
+            if spawn and spawn[-1].get("spare"):
+                go = spawn[-1]["t"]
+                out["go"].append([round(spawn[-1]["spare_age"] or 0.0, 2),
+                                  round(active - go, 3), round(data - go, 3)])
     finally:
         la.stop()
     return True
@@ -375,12 +390,47 @@ def _med(xs: list[float]) -> float:
     return stats(xs).median if xs else float("nan")
 
 
+def _ratios(out: dict[str, list[Any]]) -> dict[str, float]:
+    return {
+        "kill_active": _med(out["kill_active"]) / _med(out["cold_active"]),
+        "kill_data": _med(out["kill_data"]) / _med(out["cold_data"]),
+        "hang_active": _med(out["hang_active"]) / _med(out["cold_active"]),
+        "hang_data": _med(out["hang_data"]) / _med(out["cold_data"]),
+    }
+
+
+def _mode_notes(label: str, mode: str, out: dict[str, list[Any]], best: float) -> list[str]:
+    ratios = _ratios(out)
+    vs_raw = _med(out["kill_data"]) / best
+    lines = [
+        f"[{label}, spare {mode}] cold: ACTIVE {_fmt(out['cold_active'])} s, data "
+        f"{_fmt(out['cold_data'])} s; kill → ACTIVE {_fmt(out['kill_active'])} s, → data "
+        f"{_fmt(out['kill_data'])} s; hang (from the supervisor's kill; detected after "
+        f"{_fmt(out['hang_detect'])} s) → ACTIVE {_fmt(out['hang_active'])} s, → data "
+        f"{_fmt(out['hang_data'])} s; ratios vs cold start: "
+        + ", ".join(f"{k} {v:.2f}" for k, v in ratios.items())
+        + f"; kill → data vs the bare publisher's best spawn: {vs_raw:.2f}",
+        f"[{label}, spare {mode}] respawns through a warm spare: "
+        f"{int(sum(out['via_spare']))} of {len(out['via_spare'])}; medians from the kill to "
+        f"each step: kill: {_steps_note(out['kill_steps'])} s; hang (from the supervisor's "
+        f"kill): {_steps_note(out['hang_steps'])} s",
+    ]
+    if out["go"]:
+        lines.append(f"[{label}, spare {mode}] per respawn through the spare (age s, go → "
+                     "ACTIVE s, go → data s): " + "; ".join(
+                         f"{a:.1f}, {b:.3f}, {c:.3f}" for a, b, c in out["go"]))
+    return lines
+
+
 def measure_range(label: str, rounds: int, kills: int, raw_n: int,
-                  notes: list[str]) -> tuple[dict[str, Any], bool]:
+                  notes: list[str], settle: float = 4.0,
+                  modes: tuple[str, ...] = ("on", "off")) -> tuple[dict[str, Any], bool]:
     """All measures in one discovery range, in this process; (figures, correct).
 
-    The observer and the raw controls run in their own processes with the environment
-    as it is (the middleware's defaults), like the launcher's own participant.
+    ``modes``: the warm spare ``on`` (the goal figures, top-level keys) and/or ``off``
+    (under ``"spare_off"``). The observer and the raw controls run in their own processes
+    with the environment as it is (the middleware's defaults), like the launcher's own
+    participant.
     """
     if RANGES[label]:
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = RANGES[label]
@@ -388,18 +438,19 @@ def measure_range(label: str, rounds: int, kills: int, raw_n: int,
         os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
     plain = dict(os.environ)
     obs = Observer([f"/{NAME}/level", "/p4_raw/level"], plain)
-    keys = ("cold_active", "cold_data", "kill_active", "kill_data", "hang_active", "hang_data",
-            "hang_detect")
-    out: dict[str, list[Any]] = {k: [] for k in keys}
-    out.update(via_spare=[], kill_steps=[], hang_steps=[])
+    outs: dict[str, dict[str, list[Any]]] = {
+        m: {k: [] for k in (*KEYS, "via_spare", "kill_steps", "hang_steps", "go")}
+        for m in modes}
     if "SUGARCOAT_SPAWN_TRACE" not in os.environ:
         fd, trace = tempfile.mkstemp(prefix="p4-spawn-", suffix=".txt")
         os.close(fd)
         os.environ["SUGARCOAT_SPAWN_TRACE"] = trace
     ok = True
     try:
-        for r in range(rounds):
-            ok = _round(f"{label}_{r}", kills, obs, out, notes) and ok
+        for mode in modes:
+            for r in range(rounds):
+                ok = _round(f"{label}_{mode}_{r}", kills, obs, outs[mode], notes,
+                            spare=mode == "on", settle=settle) and ok
         raw_clean = raw_publisher(obs, raw_n, signal.SIGINT, plain)
         raw_killed = raw_publisher(obs, raw_n, signal.SIGKILL, plain)
         raw_srv = raw_respawn(raw_n, plain)
@@ -408,43 +459,35 @@ def measure_range(label: str, rounds: int, kills: int, raw_n: int,
         if os.environ.get("SUGARCOAT_SPAWN_TRACE", "").startswith(tempfile.gettempdir()):
             Path(os.environ.pop("SUGARCOAT_SPAWN_TRACE")).unlink(missing_ok=True)
     best = min(raw_clean) if raw_clean else float("nan")
+    main_mode = modes[0]
+    out = outs[main_mode]
     fig: dict[str, Any] = {k: v for k, v in out.items()}
     fig.update(raw_publisher_spawn=raw_clean, raw_publisher_after_kill=raw_killed[1:],
-               raw_service_first=raw_srv[:1], raw_service_after_kill=raw_srv[1:])
-    ratios = {
-        "kill_active": _med(out["kill_active"]) / _med(out["cold_active"]),
-        "kill_data": _med(out["kill_data"]) / _med(out["cold_data"]),
-        "hang_active": _med(out["hang_active"]) / _med(out["cold_active"]),
-        "hang_data": _med(out["hang_data"]) / _med(out["cold_data"]),
-    }
-    fig["ratios"] = ratios
+               raw_service_first=raw_srv[:1], raw_service_after_kill=raw_srv[1:],
+               spare=main_mode)
+    fig["ratios"] = _ratios(out)
     fig["kill_data_vs_raw_publisher"] = _med(out["kill_data"]) / best
-    notes.append(
-        f"[{label}] cold: ACTIVE {_fmt(out['cold_active'])} s, data {_fmt(out['cold_data'])} s;"
-        f" kill → ACTIVE {_fmt(out['kill_active'])} s, → data {_fmt(out['kill_data'])} s;"
-        f" hang (from the supervisor's kill; detected after {_fmt(out['hang_detect'])} s) →"
-        f" ACTIVE {_fmt(out['hang_active'])} s, → data {_fmt(out['hang_data'])} s")
+    if "off" in outs and main_mode != "off":
+        off = dict(outs["off"])
+        off["ratios"] = _ratios(off)
+        off["kill_data_vs_raw_publisher"] = _med(off["kill_data"]) / best
+        fig["spare_off"] = off
+    for mode in modes:
+        notes.extend(_mode_notes(label, mode, outs[mode], best))
     notes.append(
         f"[{label}] raw rclpy: publisher spawn → first message {_fmt(raw_clean)} s (best "
         f"{best:.2f}); after SIGKILL of the previous {_fmt(raw_killed[1:])} s; Trigger server "
         f"first answer {_fmt(raw_srv[:1])} s, after SIGKILL {_fmt(raw_srv[1:])} s")
-    notes.append(
-        f"[{label}] respawns through a warm spare: {int(sum(out['via_spare']))} of "
-        f"{len(out['via_spare'])}; medians from the kill to each step: kill: "
-        f"{_steps_note(out['kill_steps'])} s; hang (from the supervisor's kill): "
-        f"{_steps_note(out['hang_steps'])} s")
-    notes.append(f"[{label}] ratios vs cold start: " + ", ".join(
-        f"{k} {v:.2f}" for k, v in ratios.items())
-        + f"; kill → data vs the bare publisher's best spawn: "
-          f"{fig['kill_data_vs_raw_publisher']:.2f}")
-    return fig, ok and all(len(out[k]) for k in keys)
+    return fig, ok and all(len(o[k]) for o in outs.values() for k in KEYS)
 
 
-def _range_in_child(label: str, quick: bool) -> tuple[dict[str, Any], list[str], bool]:
+def _range_in_child(label: str, quick: bool, settle: float
+                    ) -> tuple[dict[str, Any], list[str], bool]:
     """Run :func:`measure_range` in a fresh interpreter (one transport profile each)."""
-    rounds, kills, raw_n = (2, 2, 3) if quick else (5, 3, 5)
+    rounds, kills, raw_n = (1, 2, 3) if quick else (5, 3, 5)
     code = ("import json, sys\nfrom bench.p4_recovery import measure_range\nnotes = []\n"
-            f"fig, ok = measure_range({label!r}, {rounds}, {kills}, {raw_n}, notes)\n"
+            f"fig, ok = measure_range({label!r}, {rounds}, {kills}, {raw_n}, notes, "
+            f"settle={settle!r})\n"
             "print('P4JSON ' + json.dumps({'fig': fig, 'notes': notes, 'ok': ok}))\n")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,  # noqa: S603
                           timeout=900, check=False, cwd=str(_REPO))
@@ -457,13 +500,15 @@ def _range_in_child(label: str, quick: bool) -> tuple[dict[str, Any], list[str],
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parse_args(__doc__ or "", argv)
+    args = parse_args(__doc__ or "", argv, extra=lambda p: p.add_argument(
+        "--settle", type=float, default=4.0,
+        help="spare off: seconds after a recovery before the next kill (default 4)"))
     isolate_ros()
     notes: list[str] = []
     figs: dict[str, Any] = {}
     ok = True
     for label in RANGES:
-        fig, more, good = _range_in_child(label, args.quick)
+        fig, more, good = _range_in_child(label, args.quick, args.settle)
         notes.extend(more)
         ok = ok and good and bool(fig)
         if fig:

@@ -144,8 +144,12 @@ def _forward_firings(node: Any) -> Any:
         return None
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``sugarcoat-component`` console script."""
+def main(argv: Sequence[str] | None = None, placeholder: Any = None) -> int:
+    """Entry point of the ``sugarcoat-component`` console script.
+
+    ``placeholder``: a warm spare's node (:mod:`sugarcoat.launch.spare`): rclpy is
+    initialised already; the node is destroyed once the component is built.
+    """
     set_parent_death_signal()
     given = list(sys.argv[1:] if argv is None else argv)
     if given[:1] == ["--standby"]:  # a warm spare (sugarcoat.launch.spare)
@@ -186,8 +190,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from sugarcoat.launch.log_levels import ros_log_args
 
-    rclpy.init(args=ros_log_args(sys.argv[0], spec.rclpy_log_level),
-               signal_handler_options=SignalHandlerOptions.NO)
+    if placeholder is None:
+        rclpy.init(args=ros_log_args(sys.argv[0], spec.rclpy_log_level),
+                   signal_handler_options=SignalHandlerOptions.NO)
+    elif spec.rclpy_log_level:  # what --log-level gives at init: rcutils' default level
+        import rclpy.logging
+
+        rclpy.logging.set_logger_level("", rclpy.logging.get_logging_severity_from_string(
+            spec.rclpy_log_level))
     trace("init")
     try:
         try:
@@ -196,6 +206,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"sugarcoat-component: cannot build {spec.name!r}: {exc}", file=sys.stderr)
             return EXIT_BUILD
         trace("built")
+        if placeholder is not None:  # the participant stays: the component's node is in it
+            placeholder.destroy_node()
         built.append(node)
         firings = _forward_firings(node)
         events = not list(getattr(node, "guards", []))

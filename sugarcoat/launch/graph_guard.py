@@ -91,9 +91,13 @@ def discovery_wait(value: float | None = None) -> float:
 
 def graph_counts(node: Any) -> Counter[str]:
     """How many nodes of each fully qualified name ``node``'s graph holds (duplicates
-    counted: ``ros2 node list`` shows them once each)."""
+    counted: ``ros2 node list`` shows them once each). Hidden nodes (a name starting with
+    ``_``, e.g. a launcher's warm spare, ``_sugar_spare_<pid>``) are not counted: no
+    component has such a name."""
     out: Counter[str] = Counter()
     for name, ns in node.get_node_names_and_namespaces():
+        if name.startswith("_"):
+            continue
         out[f"/{name}" if ns in ("", "/") else f"{ns.rstrip('/')}/{name}"] += 1
     return out
 

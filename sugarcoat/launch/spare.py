@@ -1,25 +1,30 @@
 """Warm spares: component processes started before they are needed (processes mode, P4).
 
 A respawned component process used to spend ~0.5 s (quiet machine) to 2 s (loaded) in
-starting Python and importing rclpy and sugarcoat before its DDS participant existed
-(docs/performance.md, P4). A *spare* is the same child executable started ahead of time
-with ``--standby FD``: it imports the modules every component process needs
-(:data:`WARM_MODULES`) but creates no ROS context and no DDS entity, tells the launcher it
-is ready, and blocks on its end of a socket pair. When the supervisor respawns a
-component it sends the spare one *go* message — the argv and the environment a cold spawn
-would get at that moment (the transport profile, the new participant id) — and the spare
-becomes that component process: its environment is replaced before ``rclpy.init`` (Fast
-DDS reads its profile there), its command line (``/proc/PID/cmdline``) is rewritten to the
-cold spawn's, and the ordinary :func:`sugarcoat.launch.executable.main` runs. It already
-is the launcher's child (spawned by the supervisor thread, own session, the launcher's
-stdout/stderr), so its ``Popen`` becomes the component's: ``waitpid``, hang detection,
-the pid the Monitor and the RemoteDriver trust in ``ComponentStatus``.
+starting Python and importing rclpy and sugarcoat before its DDS participant existed, and
+then up to one peer announcement period (3 s) until the long-lived peers were discovered
+(docs/performance.md, P4: Fast DDS drops the peers' replies to a participant's very first
+announcement). A *spare* is the same child executable started ahead of time with
+``--standby FD`` and with the environment a spawn gets (the transport profile, its own
+participant id): it imports the modules every component process needs
+(:data:`WARM_MODULES`), initialises rclpy and creates a hidden placeholder node
+(``_sugar_spare_<pid>``: its DDS participant exists and is discovered while it waits),
+tells the launcher it is ready, and blocks on its end of a socket pair. When the
+supervisor respawns a component it sends the spare one *go* message — the argv of a cold
+spawn — and the spare becomes that component process: its command line
+(``/proc/PID/cmdline``) is rewritten to the cold spawn's and
+:func:`sugarcoat.launch.executable.main` builds the component in the existing context,
+then destroys the placeholder. It already is the launcher's child (spawned by the
+supervisor thread, own session, the launcher's stdout/stderr), so its ``Popen`` becomes
+the component's: ``waitpid``, hang detection, the pid the Monitor and the RemoteDriver
+trust in ``ComponentStatus``.
 
 Bounded: a go message is at most :data:`MAX_GO_BYTES`; a spare that has not said it is
-ready, has exited, or was started with other interpreter settings (``PYTHON*``, ``LD_*``)
-than the spawn needs is not used (a cold spawn instead). A spare ends with the launcher:
-``PR_SET_PDEATHSIG`` (the supervisor thread forks it), end-of-file on its socket, a
-``getppid()`` check every second, and the supervisor kills its spares when it shuts down.
+ready, has exited, or was started while the launcher's environment was another is not
+used (a cold spawn instead). A spare ends with the launcher: ``PR_SET_PDEATHSIG`` (the
+supervisor thread forks it), end-of-file on its socket, a ``getppid()`` check every
+second; the supervisor ends its spares (SIGTERM: the participant says goodbye; SIGKILL
+after :data:`GRACE_S`) when it shuts down.
 """
 
 from __future__ import annotations
@@ -40,13 +45,18 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 __all__ = ["SparePool", "Spare", "standby", "MAX_GO_BYTES", "RESERVE", "WARM_MODULES",
-           "STANDBY_FLAG"]
+           "STANDBY_FLAG", "PLACEHOLDER_PREFIX"]
 
 _log = logging.getLogger("sugarcoat.launch.spare")
 
 STANDBY_FLAG = "--standby"
+#: the name of a spare's placeholder node: ``_sugar_spare_<pid>`` (hidden: leading ``_``)
+PLACEHOLDER_PREFIX = "_sugar_spare_"
+#: seconds a spare has to end after SIGTERM before it is SIGKILLed
+GRACE_S = 1.0
 #: largest go message (JSON + newline) a spare reads; more: it exits (code 2)
 MAX_GO_BYTES = 256 * 1024
 #: bytes of command line a spare reserves, so that it can show the component's
@@ -62,9 +72,6 @@ WARM_MODULES = (
     "sugarcoat.core.component", "sugarcoat.io.topic", "sugarcoat.control.forwarder",
     "std_msgs.msg", "lifecycle_msgs.msg", "lifecycle_msgs.srv",
 )
-#: environment variables read when the interpreter (or the dynamic linker) starts:
-#: a spare is only used for a spawn that wants the same values
-_STARTUP_PREFIXES = ("PYTHON", "LD_")
 #: spares that exit before they are ready, in a row, before the pool stops trying
 MAX_FAILURES = 3
 #: seconds after the bring-up or a recovery before a spare is started (data flows first)
@@ -131,13 +138,47 @@ def retitle(argv: Sequence[str]) -> bool:
     return True
 
 
-def standby(argv: Sequence[str], run: Callable[[Sequence[str]], int]) -> int:
+class _Stop(BaseException):
+    """SIGTERM/SIGINT while a spare waits."""
+
+
+def _stop(_signum: int, _frame: Any) -> None:
+    raise _Stop()
+
+
+def _placeholder() -> Any:
+    """rclpy initialised (no signal handlers) and a hidden node: the DDS participant."""
+    import rclpy
+    from rclpy.node import Node
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    return Node(f"{PLACEHOLDER_PREFIX}{os.getpid()}", enable_rosout=False,
+                start_parameter_services=False)
+
+
+def _end(node: Any) -> None:
+    """A spare that was not used: its participant says goodbye."""
+    for sig in (signal.SIGTERM, signal.SIGINT):  # ending already
+        signal.signal(sig, signal.SIG_IGN)
+    import rclpy
+    from rclpy.utilities import get_default_context
+
+    with contextlib.suppress(Exception):
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+        get_default_context().destroy()
+
+
+def standby(argv: Sequence[str], run: Callable[..., int]) -> int:
     """A spare: ``FD --parent-pid PID [--reserve PAD]`` (after ``--standby``).
 
-    Warms up, reports ready on socket ``FD``, waits for the go message, then becomes the
-    component process: ``run(argv[4:])`` (``executable.main``) with the environment and
-    command line of the go message. Returns 0 when the launcher went away, 2 on a bad go
-    message or bad arguments.
+    Warms up (imports, rclpy, the placeholder node), reports ready on socket ``FD``,
+    waits for the go message, then becomes the component process:
+    ``run(argv[4:], placeholder=node)`` (``executable.main``) with the command line of the
+    go message. Returns 0 when the launcher went away or ended it (SIGTERM), 2 on a bad
+    go message or bad arguments.
     """
     args = list(argv)
     try:
@@ -148,33 +189,40 @@ def standby(argv: Sequence[str], run: Callable[[Sequence[str]], int]) -> int:
         return 2
     if parent is not None and os.getppid() != parent:
         return 0
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # until go: a spare just ends
+    for sig in (signal.SIGTERM, signal.SIGINT):  # until go: a spare just ends
+        signal.signal(sig, _stop)
     retitle([sys.executable, "-m", "sugarcoat.launch.executable", STANDBY_FLAG, *args[:3]])
     sock = socket.socket(fileno=fd)
-    warm()
-    retitle([sys.executable, "-m", "sugarcoat.launch.executable", STANDBY_FLAG, *args[:3],
-             "--ready"])
+    node = None
     try:
+        warm()
+        node = _placeholder()
+        retitle([sys.executable, "-m", "sugarcoat.launch.executable", STANDBY_FLAG,
+                 *args[:3], "--ready"])
         sock.sendall(_READY)
         raw = _read_go(sock, parent)
-    except OSError:
-        return 0
-    if raw is None:
-        return 0
-    go = _parse_go(raw)
-    sock.close()
+        go = _parse_go(raw) if raw is not None else None
+    except (_Stop, OSError):
+        raw = go = None
     if go is None:
-        print("sugarcoat-component: bad go message", file=sys.stderr)
-        return 2
+        _end(node)
+        if raw is not None:
+            print("sugarcoat-component: bad go message", file=sys.stderr)
+            return 2
+        return 0
+    for sig in (signal.SIGTERM, signal.SIGINT):  # until main() installs its handlers
+        signal.signal(sig, signal.SIG_IGN)
+    sock.close()
     full, env = go
-    os.environ.clear()
-    os.environ.update(env)
+    if env != dict(os.environ):  # the same but for what the launcher adds (none today)
+        os.environ.clear()
+        os.environ.update(env)
     retitle(full)
     from sugarcoat.launch.executable import trace
 
     trace("go")
     sys.argv[1:] = full[4:]
-    return run(full[4:])
+    return run(full[4:], placeholder=node)
 
 
 # --- the launcher's side --------------------------------------------------------------------
@@ -185,18 +233,21 @@ class Spare:
     proc: subprocess.Popen[bytes]
     sock: socket.socket
     started: float
-    env: dict[str, str]
+    env: dict[str, str]  # its environment (transport profile, participant id)
+    base: dict[str, str]  # the launcher's environment when it was started
     ready: bool = False
-    ready_at: float | None = None
+    ready_at: float | None = None  # when its placeholder node existed
 
     @property
     def pid(self) -> int:
         """The spare's process id."""
         return self.proc.pid
 
-
-def _startup(env: Mapping[str, str]) -> dict[str, str]:
-    return {k: v for k, v in env.items() if k.startswith(_STARTUP_PREFIXES)}
+    def age(self, now: float | None = None) -> float | None:
+        """Seconds since it was ready (its participant on the graph); None: not ready."""
+        if self.ready_at is None:
+            return None
+        return (time.monotonic() if now is None else now) - self.ready_at
 
 
 class SparePool:
@@ -208,19 +259,22 @@ class SparePool:
 
     Args:
         size: spares kept ready (0: none).
-        env: the environment a spare is started with (default: ``os.environ`` when it is
-            started).
+        env: ``fn() -> environment`` of a spare, asked when it is started (the one a
+            spawn gets then: transport profile, a participant id of its own); default a
+            copy of ``os.environ``.
     """
 
-    def __init__(self, size: int = 1, env: Mapping[str, str] | None = None) -> None:
+    def __init__(self, size: int = 1,
+                 env: Callable[[], Mapping[str, str]] | None = None) -> None:
         self.size = max(0, int(size))
-        self._env = None if env is None else dict(env)
+        self._env = env
         self.spares: list[Spare] = []
         self.failures = 0
         self.used = 0
         self._on = False
         self._after = 0.0
         self._held: dict[str, int] = {}  # respawned components not confirmed back yet
+        self._ending: list[Spare] = []  # ended, not reaped yet
         self._lock = threading.Lock()
 
     def enable(self) -> None:
@@ -268,7 +322,8 @@ class SparePool:
             fd = theirs.fileno()
             argv = [*self.prefix(), STANDBY_FLAG, str(fd), "--parent-pid", str(os.getpid()),
                     "--reserve", "x" * RESERVE]
-            env = dict(os.environ if self._env is None else self._env)
+            base = dict(os.environ)
+            env = dict(base if self._env is None else self._env())
             proc = subprocess.Popen(  # noqa: S603 - argv list, no shell
                 argv, env=env, pass_fds=(fd,), start_new_session=True)
         except OSError as exc:
@@ -279,7 +334,7 @@ class SparePool:
         finally:
             theirs.close()
         mine.setblocking(False)
-        spare = Spare(proc, mine, time.monotonic(), env)
+        spare = Spare(proc, mine, time.monotonic(), env, base)
         self.spares.append(spare)
         return spare
 
@@ -302,21 +357,21 @@ class SparePool:
             if spare.proc.poll() is not None:
                 self._drop(spare, failed=not spare.ready)
 
-    def take(self, env: Mapping[str, str]) -> Spare | None:
-        """A ready spare for a spawn with environment ``env`` (removed from the pool), or
-        None."""
+    def take(self) -> Spare | None:
+        """A ready spare (removed from the pool) started while the launcher's environment
+        was the one it is now, or None."""
         self.poll()
-        want = _startup(env)
+        now = dict(os.environ)
         for spare in self.spares:
-            if spare.ready and spare.proc.poll() is None and _startup(spare.env) == want:
+            if spare.ready and spare.proc.poll() is None and spare.base == now:
                 self.spares.remove(spare)
                 return spare
         return None
 
-    def go(self, spare: Spare, argv: Sequence[str], env: Mapping[str, str]) -> bool:
-        """Make ``spare`` the process ``argv`` with ``env``; False (spare killed) when it
-        cannot be: the caller spawns cold."""
-        data = json.dumps({"argv": list(argv), "env": dict(env)}).encode("utf-8") + b"\n"
+    def go(self, spare: Spare, argv: Sequence[str]) -> bool:
+        """Make ``spare`` the process ``argv`` (in its own environment); False (spare
+        killed) when it cannot be: the caller spawns cold."""
+        data = json.dumps({"argv": list(argv), "env": spare.env}).encode("utf-8") + b"\n"
         cmdline = sum(len(a.encode("utf-8", "surrogateescape")) + 1 for a in argv)
         ok = list(argv[:4]) == self.prefix() and len(data) <= MAX_GO_BYTES \
             and cmdline < RESERVE
@@ -334,17 +389,36 @@ class SparePool:
         self.used += 1
         return True
 
-    def pids(self, ready_only: bool = False) -> list[int]:
-        """The pids of the spares (``ready_only``: of those ready to be used)."""
-        return [s.pid for s in list(self.spares)
-                if (s.ready or not ready_only) and s.proc.returncode is None]
+    def pids(self, ready_only: bool = False, min_age: float = 0.0) -> list[int]:
+        """The pids of the spares (``ready_only``: of those ready to be used, for at
+        least ``min_age`` s)."""
+        now = time.monotonic()
+        return [s.pid for s in list(self.spares) if s.proc.returncode is None and (
+            not ready_only or (s.ready and (s.age(now) or 0.0) >= min_age))]
 
-    def kill_all(self) -> None:
-        """SIGKILL and reap every spare; no new one is started."""
+    def end(self) -> None:
+        """Ask every spare to end (SIGTERM: its participant says goodbye); no new one is
+        started. :meth:`reap` waits for them."""
         with self._lock:
             self.size, self._on = 0, False
-        for spare in list(self.spares):
-            self.spares.remove(spare)
+            spares, self.spares = list(self.spares), []
+            self._ending.extend(spares)
+        for spare in spares:
+            with contextlib.suppress(OSError):
+                spare.sock.close()
+            if spare.proc.poll() is None:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(spare.proc.pid, signal.SIGTERM)
+
+    def reap(self, grace: float = GRACE_S) -> None:
+        """:meth:`end`, then wait ``grace`` s for the spares and SIGKILL what is left."""
+        self.end()
+        with self._lock:
+            spares, self._ending = list(self._ending), []
+        deadline = time.monotonic() + grace
+        for spare in spares:
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                spare.proc.wait(timeout=max(0.0, deadline - time.monotonic()))
             self._kill(spare)
 
     def _drop(self, spare: Spare, failed: bool) -> None:

@@ -47,6 +47,7 @@ __all__ = ["Supervisor", "ChildProcess", "clean_shm"]
 
 _log = logging.getLogger("sugarcoat.launch.supervisor")
 _INLINE_LIMIT = 32_000  # bytes of JSON passed on the command line; more goes to a file
+SPARE = "_spare"  # the name ``env`` is asked with for a warm spare
 
 
 @dataclass
@@ -139,7 +140,8 @@ class Supervisor:
         self._env = env
         self._autostart = autostart
         self.children: dict[str, ChildProcess] = {}
-        self.spares = SparePool(spares) if spares > 0 else None
+        self.spares = SparePool(spares, env=lambda: self._child_env(SPARE)) \
+            if spares > 0 else None
         self._commands: queue.Queue[tuple[Callable[[], Any], Future[Any]]] = queue.Queue()
         self._wake = threading.Event()
         self._stop = threading.Event()
@@ -210,10 +212,10 @@ class Supervisor:
         return True
 
     def begin_shutdown(self) -> None:
-        """No more restarts: every exit from now on is expected; the spares are killed."""
+        """No more restarts: every exit from now on is expected; the spares are ended."""
         with self._lock:
             if self.spares is not None:
-                self.spares.kill_all()
+                self.spares.end()  # reaped in close()
             for child in self.children.values():
                 child.restart_at = None
                 if child.phase not in ("exited", "gave_up"):
@@ -265,9 +267,8 @@ class Supervisor:
 
     def close(self) -> None:
         """Stop the supervisor thread (after the children are gone) and clean up."""
-        with self._lock:
-            if self.spares is not None:
-                self.spares.kill_all()
+        if self.spares is not None:
+            self.spares.reap()
         self._stop.set()
         self._wake.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
@@ -342,14 +343,14 @@ class Supervisor:
         return dict(os.environ if self._env is None else self._env)
 
     def _spawn(self, child: ChildProcess, restart: bool = False) -> int:
-        argv, env = self._argv(child), self._child_env(child.name)
+        argv, age = self._argv(child), None
         if restart and self.spares is not None:
             self.spares.hold(child.name)  # no new spare until the recovery is over
-        spare = self.spares.take(env) if restart and self.spares is not None else None
-        if spare is not None and self.spares is not None and self.spares.go(spare, argv, env):
-            child.proc = spare.proc  # already our child: waitpid, pid, hang detection
+        spare = self.spares.take() if restart and self.spares is not None else None
+        if spare is not None and self.spares is not None and self.spares.go(spare, argv):
+            child.proc, env, age = spare.proc, spare.env, spare.age()  # already our child
         else:
-            spare = None
+            spare, env = None, self._child_env(child.name)
             child.proc = subprocess.Popen(  # noqa: S603 - argv list, no shell
                 argv, env=env, start_new_session=True,
             )
@@ -359,7 +360,7 @@ class Supervisor:
         child.expect_heartbeat = False
         child.hb_baseline = child.hb_spawn = self._hb(child.name)[0]
         child.history.append({"event": "spawn", "pid": child.proc.pid, "t": child.spawned_at,
-                              "spare": spare is not None})
+                              "spare": spare is not None, "spare_age": age})
         return child.proc.pid
 
     def _spawn_all(self) -> dict[str, int]:

@@ -92,7 +92,7 @@ def test_p4_reduced_recovers_after_kill_and_hang():
         import json
         from bench.p4_recovery import measure_range
         notes = []
-        fig, ok = measure_range("LOCALHOST", 1, 1, 2, notes)
+        fig, ok = measure_range("LOCALHOST", 1, 1, 2, notes, modes=("on",))
         print(json.dumps({"ok": ok, "fig": fig, "notes": notes}))
     """, timeout=120)
     fig = r["fig"]
@@ -104,6 +104,7 @@ def test_p4_reduced_recovers_after_kill_and_hang():
     assert set(fig["ratios"]) == {"kill_active", "kill_data", "hang_active", "hang_data"}
     assert fig["via_spare"] == [1.0, 1.0], r["notes"]  # the kill and the hang: the spare's
     assert len(fig["kill_steps"]) == 1 and len(fig["kill_steps"][0]) == 10
+    assert [len(g) for g in fig["go"]] == [3, 3]  # (spare age, go → ACTIVE, go → data)
 
 
 def test_p7_reduced_images_reach_the_sink():

@@ -1,8 +1,8 @@
-"""Warm spares (``sugarcoat.launch.spare``), real processes: a spare imports but owns no
-DDS participant, reads a bounded go message, ends when its launcher side goes, and — in a
-processes-mode Launcher — becomes the respawned component with the environment decided at
-respawn time (its participant binds the ports of the participant id in that
-environment's transport profile)."""
+"""Warm spares (``sugarcoat.launch.spare``), real processes and real DDS: a spare is on
+the graph as a hidden placeholder node, reads a bounded go message, ends (with its
+participant's goodbye) when its launcher side goes, and — in a processes-mode Launcher —
+becomes the respawned component in the environment it was started with (its participant
+binds the ports of the participant id of that environment's transport profile)."""
 
 from __future__ import annotations
 
@@ -37,7 +37,7 @@ def _children_import_tests():
 def pool():
     p = SparePool(1)
     yield p
-    p.kill_all()
+    p.reap()
 
 
 def _ready(pool: SparePool, timeout: float = 30.0) -> int:
@@ -70,17 +70,33 @@ def _udp_ports(pid: int) -> set[int]:
     return ports
 
 
-def test_a_spare_owns_no_participant_and_ends_with_its_launcher_side(pool):
+@pytest.fixture
+def graph():
+    import rclpy
+    from rclpy.context import Context
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node("spare_test_graph", context=ctx)
+    yield lambda: {n for n, _ns in node.get_node_names_and_namespaces()}
+    node.destroy_node()
+    ctx.try_shutdown()
+
+
+def test_a_spare_is_on_the_graph_and_ends_with_its_launcher_side(pool, graph):
     pool.fill()
     pid = _ready(pool)
-    # warm: rclpy imported, but not one DDS socket or shared-memory segment: only its pair
-    assert len(_sockets(pid)) == 1, _sockets(pid)
     argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
     assert b"--standby" in argv and b"--ready" in argv
+    # its participant exists (a hidden placeholder node) before any go
+    name = f"_sugar_spare_{pid}"
+    assert wait_until(lambda: name in graph(), 10.0), graph()
     spare = pool.spares[0]
     spare.sock.close()  # the launcher's side goes away
     assert wait_until(lambda: spare.proc.poll() is not None, 10.0)
     assert spare.proc.returncode == 0
+    # it said goodbye (a vanished participant would stay for its lease, 20 s)
+    assert wait_until(lambda: name not in graph(), 5.0), graph()
 
 
 def test_an_oversized_go_message_is_refused(pool):
@@ -94,16 +110,20 @@ def test_an_oversized_go_message_is_refused(pool):
         pass  # it stopped reading and exited: as refused
     assert wait_until(lambda: spare.proc.poll() is not None, 10.0)
     assert spare.proc.returncode == 2
-    assert not pool.go(spare, ["python", "x"], {}) and spare.proc.poll() is not None
+    assert not pool.go(spare, ["python", "x"]) and spare.proc.poll() is not None
 
 
-def test_a_go_message_for_another_interpreter_is_not_sent(pool):
+def test_a_spare_of_another_environment_or_for_another_program_is_not_used(pool):
     pool.fill()
     _ready(pool)
-    spare = pool.take(dict(os.environ))
+    os.environ["SUGARCOAT_SPARE_TEST"] = "changed"
+    try:
+        assert pool.take() is None  # started while the launcher's environment was another
+    finally:
+        del os.environ["SUGARCOAT_SPARE_TEST"]
+    spare = pool.take()
     assert spare is not None and pool.spares == []
-    assert pool.take(dict(os.environ, PYTHONPATH="/elsewhere")) is None
-    assert not pool.go(spare, ["/usr/bin/python3", "-m", "other", "x", "y"], {})
+    assert not pool.go(spare, ["/usr/bin/python3", "-m", "other", "x", "y"])
     assert wait_until(lambda: not pid_alive(spare.pid), 5.0)
 
 
@@ -127,11 +147,12 @@ def test_respawn_becomes_the_spare_with_the_respawn_environment():
         child = la.backend.supervisor.children["s_node"]
         spawn = [h for h in child.history if h["event"] == "spawn"][-1]
         assert spawn["pid"] == ready[0] and spawn["spare"] is True
+        assert spawn["spare_age"] is not None and spawn["spare_age"] >= 0
         argv = Path(f"/proc/{info.pid}/cmdline").read_bytes().split(b"\0")
         assert b"--description" in argv and b"--standby" not in argv
         assert argv[argv.index(b"--autostart") + 1] == b"inactive"
-        # Fast DDS read the profile of the go environment: the participant id given at
-        # respawn time decides its metatraffic unicast port
+        # Fast DDS read the profile of the spare's environment: the participant id given
+        # when the spare was started decides its metatraffic unicast port
         assert child.env is not None
         profile = child.env.get("FASTRTPS_DEFAULT_PROFILES_FILE")
         if profile:
