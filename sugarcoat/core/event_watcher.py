@@ -250,11 +250,13 @@ class EventWatcher:
             self._group = MutuallyExclusiveCallbackGroup()
         with self._lock:
             todo = [t for n, t in self._topics.items() if n not in self._subs]
+        from sugarcoat.io.intra_process import subscribe
+
         for topic in todo:
             qos = topic.qos_profile.to_ros() if topic.qos_profile is not None else 10
-            sub = self.node.create_subscription(
-                topic.ros_msg_type, topic.name, self._make_callback(topic.name), qos,
-                callback_group=self._group)
+            sub = subscribe(  # registered: components' in-process delivery reaches it
+                self.node, topic.ros_msg_type, topic.name, self._make_callback(topic.name),
+                qos, callback_group=self._group)
             with self._lock:
                 self._subs[topic.name] = sub
 

@@ -71,19 +71,27 @@ class IOWiring:
                 if self._on_error is not None:
                     self._on_error(f"input {name}", exc)
 
-        self._subs[name] = self._node.create_subscription(
-            topic.ros_msg_type, name, _guarded, topic.qos_profile.to_ros(),
+        from sugarcoat.io.intra_process import subscribe
+
+        self._subs[name] = subscribe(
+            self._node, topic.ros_msg_type, name, _guarded, topic.qos_profile.to_ros(),
             callback_group=self._group,
         )
 
+    def _unsubscribe(self, sub: Any) -> None:
+        from sugarcoat.io.intra_process import unsubscribe
+
+        unsubscribe(self._node, sub)
+
     def _advertise(self, topic: Any) -> None:
+        from sugarcoat.io.intra_process import local_publisher
         from sugarcoat.io.publisher import Publisher
 
         pub = self.publishers.get(topic.name) or Publisher(topic, node_name=self._node.get_name())
         ros_pub = self._node.create_publisher(
             topic.ros_msg_type, topic.name, topic.qos_profile.to_ros()
         )
-        pub.set_publisher(ros_pub, self._node.get_clock())
+        pub.set_publisher(ros_pub, self._node.get_clock(), local_publisher(self._node, ros_pub))
         self.publishers[topic.name] = pub
         self._ros_pubs[topic.name] = ros_pub
 
@@ -99,7 +107,7 @@ class IOWiring:
     def destroy(self) -> None:
         """Destroy every subscription and publisher; forget callbacks and publishers."""
         for sub in self._subs.values():
-            self._node.destroy_subscription(sub)
+            self._unsubscribe(sub)
         for pub in self._ros_pubs.values():
             self._node.destroy_publisher(pub)
         self._subs.clear()
@@ -149,7 +157,7 @@ class IOWiring:
             return new
         if direction == "input":
             self._swap(topics, idx, old, new, self.callbacks, self._subs,
-                       self._node.destroy_subscription, self._subscribe)
+                       self._unsubscribe, self._subscribe)
         else:
             self._swap(topics, idx, old, new, self.publishers, self._ros_pubs,
                        self._node.destroy_publisher, self._advertise)

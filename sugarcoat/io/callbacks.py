@@ -140,8 +140,12 @@ class GenericCallback:
     # -- wiring ---------------------------------------------------------------------------
 
     def subscribe(self, node: Any, callback_group: Any = None) -> Any:
-        """Create the rclpy subscription on ``node`` (topic's type and QoS) and keep it."""
-        self._subscription = node.create_subscription(
+        """Create the rclpy subscription on ``node`` (topic's type and QoS) and keep it
+        (registered for in-process delivery: :func:`sugarcoat.io.intra_process.subscribe`)."""
+        from sugarcoat.io.intra_process import subscribe
+
+        self._subscription = subscribe(
+            node,
             self.input_topic.ros_msg_type,
             self.input_topic.name,
             self.callback,

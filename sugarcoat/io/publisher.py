@@ -54,6 +54,7 @@ class Publisher:
         fields = output_topic.ros_msg_type.get_fields_and_field_types()
         self._has_header = fields.get("header") == "std_msgs/Header"
         self._pre: list[Callable[[Any], Any]] = []
+        self._local: Any = None
 
     def add_preprocessor(self, fn: Callable[[Any], Any]) -> None:
         """Transform the data with ``fn(data) -> data`` before it is converted and published
@@ -63,11 +64,13 @@ class Publisher:
                              path=self.output_topic.name)
         self._pre.append(fn)
 
-    def set_publisher(self, publisher: Any, clock: Any = None) -> None:
+    def set_publisher(self, publisher: Any, clock: Any = None, local: Any = None) -> None:
         """Use this rclpy publisher; ``clock`` (a node's clock) stamps messages, else the
-        system time."""
+        system time. ``local``: its :class:`~sugarcoat.io.intra_process.LocalPublisher`
+        (in-process delivery), if any."""
         self._publisher = publisher
         self._clock = clock
+        self._local = local
 
     def attach(self, node: Any, callback_group: Any = None) -> Any:
         """Create the rclpy publisher on ``node`` (the topic's type and QoS; stamps from
@@ -78,10 +81,17 @@ class Publisher:
             self.output_topic.qos_profile.to_ros(),
             callback_group=callback_group,
         )
-        self.set_publisher(pub, node.get_clock())
+        from sugarcoat.io.intra_process import local_publisher
+
+        self.set_publisher(pub, node.get_clock(), local_publisher(node, pub))
         if self.node_name is None:
             self.node_name = node.get_name()
         return pub
+
+    @property
+    def local(self) -> Any:
+        """The :class:`~sugarcoat.io.intra_process.LocalPublisher` in use, or ``None``."""
+        return self._local
 
     @property
     def publisher(self) -> Any:
@@ -126,7 +136,10 @@ class Publisher:
             **kwargs: passed to the type's ``convert``.
 
         Returns:
-            The published message (``None`` if nothing was published).
+            The published message (``None`` if nothing was published). With in-process
+            delivery on (threads mode, :mod:`sugarcoat.io.intra_process`), local
+            subscribers get this object itself when it was built here from Python data,
+            a copy when ``data`` was a ready message: do not modify it afterwards.
 
         Raises:
             TopicError: no rclpy publisher set. MessageConversionError: bad data.
@@ -142,7 +155,10 @@ class Publisher:
         if data is None:
             return None
         msg = self.to_msg(data, frame_id=frame_id, time_stamp=time_stamp, **kwargs)
-        self._publisher.publish(msg)
+        if self._local is not None:
+            self._local.publish(msg, owned=msg is not data)
+        else:
+            self._publisher.publish(msg)
         return msg
 
     def __repr__(self) -> str:

@@ -73,6 +73,10 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         spare: processes mode: warm spare processes kept for restarts (``True``: one,
             ``False``/0: none; :mod:`sugarcoat.launch.spare`); none with the restart policy
             ``never``.
+        intra_process: threads mode: components hand each other the message object
+            instead of serializing it through DDS when no subscriber outside the process
+            is matched (:mod:`sugarcoat.io.intra_process`; default True). No effect in
+            processes mode (one component per process).
         discovery_wait: seconds (from the creation of its ROS context) during which the
             graph is watched for nodes with its components' names before the first
             transition (default ``$SUGARCOAT_DISCOVERY_WAIT`` or 1 s; see
@@ -97,6 +101,7 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         transport: str = "auto",
         discovery_wait: float | None = None,
         spare: bool | int = True,
+        intra_process: bool = True,
     ) -> None:
         if activation_timeout is None:  # upstream's default: ours
             activation_timeout = 10.0
@@ -128,6 +133,10 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         self._run_lock: Any = None
         self.transport = transport
         self.spare = max(0, int(spare))
+        if not isinstance(intra_process, bool):
+            raise LaunchError("intra_process must be true or false", expected="bool",
+                              got=intra_process, path="launch.intra_process")
+        self.intra_process = intra_process
         self._suffix = f"{os.getpid()}_{next(_instances)}"
         self._components: list[Any] = []
         self._depends_on: dict[str, list[str]] = {}
@@ -259,6 +268,7 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
             namespace=self.namespace,
             executor=self.executor,
             config_file=self.config_file,
+            intra_process=self.intra_process,
         )
         try:
             backend.build()

@@ -54,6 +54,9 @@ class ThreadsBackend:
             one, else a new one owned (initialised and shut down) by this backend.
         namespace: namespace for components built from specs.
         executor: :data:`sugarcoat.launch.executors.STRATEGIES` entry.
+        intra_process: deliver messages between the nodes of ``context`` in-process
+            (:mod:`sugarcoat.io.intra_process`; turned on for the context here, off again
+            at :meth:`close`).
     """
 
     mode = "threads"
@@ -65,6 +68,7 @@ class ThreadsBackend:
         namespace: str = "",
         executor: str = "auto",
         config_file: str | None = None,
+        intra_process: bool = True,
     ) -> None:
         self._items = components
         self._namespace = namespace
@@ -84,6 +88,10 @@ class ThreadsBackend:
             rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
             self._owns_context = True
         self.context = context
+        from sugarcoat.io.intra_process import enable
+
+        #: the context's in-process registry (None: in-process delivery off)
+        self.intra_process = enable(context, intra_process)
         self.nodes: dict[str, Any] = {}
         self.driver = LocalDriver(workers=4)
         self.pool = ExecutorPool(executor, context=context, on_error=self._on_error)
@@ -205,6 +213,10 @@ class ThreadsBackend:
                     node.destroy_node()
                 except Exception:  # noqa: S110 - already destroyed
                     pass
+        if self.intra_process is not None:
+            from sugarcoat.io.intra_process import enable
+
+            enable(self.context, False)
         if self._owns_context:
             self.context.try_shutdown()
 

@@ -457,6 +457,7 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
         "name": model.name,
         "transport": model.launch.transport,
         "spare": model.launch.spare,
+        "intra_process": model.launch.intra_process,
     }
     if host is not None:
         from sugarcoat.launch.hosts import HostShare

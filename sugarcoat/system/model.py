@@ -155,6 +155,10 @@ class LaunchSpec:
     spare: bool = field("processes mode: keep one pre-started process that a restarted "
                         "component takes over (faster recovery; costs the memory of one "
                         "idle process)", default=True, schema={"type": "boolean"})
+    intra_process: bool = field("threads mode: components hand each other the message object "
+                                "(no serialization) when no subscriber outside the process "
+                                "is matched; false: always through DDS", default=True,
+                                schema={"type": "boolean"})
     loc: Loc | None = _loc()
 
 

@@ -147,3 +147,49 @@ def test_build_error_names_component_and_leaks_nothing(launcher):
         la.start()
     assert info.value.path == "components.broken"
     assert not [t for t in threading.enumerate() if t.name.startswith("sugar-spin-")]
+
+
+def _ipc_pair(launcher, **kw):
+    from sugarcoat.launch.description import ComponentSpec
+
+    topic = {"name": "ipc/count", "msg_type": "Int32", "qos_profile": {"depth": 100}}
+    la = launcher(**kw)
+    la.add_pkg([
+        ComponentSpec(name="ipc_src", component_type="tests.launch.ipc_components:IpcSource",
+                      outputs=[topic]),
+        ComponentSpec(name="ipc_sink", component_type="tests.launch.ipc_components:IpcSink",
+                      inputs=[topic]),
+    ], depends_on={"ipc_src": ["ipc_sink"]})
+    la.start()
+    return la, la.backend.nodes["ipc_src"], la.backend.nodes["ipc_sink"]
+
+
+def _delivered(src, sink, n=30):
+    assert wait_until(lambda: len(sink.got) >= n, timeout=10.0)
+    with src.lock, sink.lock:
+        return list(src.sent), list(sink.got)
+
+
+def test_component_to_component_in_process_by_default(launcher):
+    la, src, sink = _ipc_pair(launcher)
+    sent, got = _delivered(src, sink)
+    first = sent.index(got[0])  # the sink saw every message from its first on, once
+    assert all(g is s for g, s in zip(got, sent[first:], strict=False))  # not serialized
+    assert [m.data for m in got] == list(range(first, first + len(got)))
+    local = src.publishers_dict[src.outputs[0].name].local
+    assert local is not None and local.via_dds == 0 and local.in_process >= len(got)
+
+
+def test_intra_process_false_keeps_dds(launcher):
+    la, src, sink = _ipc_pair(launcher, intra_process=False)
+    sent, got = _delivered(src, sink)
+    assert src.publishers_dict[src.outputs[0].name].local is None
+    assert not any(g is s for g in got for s in sent)  # each one deserialized
+    first = got[0].data
+    assert [m.data for m in got] == list(range(first, first + len(got)))
+
+
+def test_intra_process_must_be_a_bool():
+    with pytest.raises(LaunchError, match="intra_process") as info:
+        Launcher(intra_process="yes")
+    assert info.value.path == "launch.intra_process"

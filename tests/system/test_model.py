@@ -63,3 +63,24 @@ def test_locations_do_not_affect_equality() -> None:
     assert shifted == _model()
     assert shifted.events["low"].loc != _model().events["low"].loc
     assert [t.name for t in shifted.all_topics()] == ["/battery_level", "/extra"]
+
+
+def test_launch_intra_process_default_true_false_and_a_located_error() -> None:
+    assert _model().launch.intra_process is True
+    off = validate_text(TEXT.replace("name: m\n", "name: m\nlaunch: {intra_process: false}\n"),
+                        "m.yaml", registry=fake_registry())
+    assert off.errors == [] and off.model is not None
+    assert off.model.launch.intra_process is False
+    bad = validate_text(TEXT.replace("name: m\n", "name: m\nlaunch:\n  intra_process: \"true\"\n"),
+                        "m.yaml", registry=fake_registry())
+    (err,) = bad.errors
+    assert (err.path, err.line, err.stage) == ("launch.intra_process", 4, "schema"), err
+
+
+def test_build_launcher_passes_intra_process() -> None:
+    from sugarcoat.system.build import build_launcher
+
+    off = validate_text(TEXT.replace("name: m\n", "name: m\nlaunch: {intra_process: false}\n"),
+                        "m.yaml")
+    assert off.model is not None, [d.to_text() for d in off.diagnostics]
+    assert build_launcher(off.model, mode="threads").launcher.intra_process is False
