@@ -6,7 +6,10 @@ CPU (% of one core, both processes together), for, in the same run:
 - **ours**: two component processes started by a Launcher (processes mode, the transport
   of ``sugarcoat.launch.transport``), ``bench._components.ImageSource`` → ``ImageSink``;
 - **ours, middleware defaults**: the same with ``Launcher(transport="default")``;
-- **ours, threads mode**: both components in one process (reported, item "threads");
+- **ours, threads mode**: both components in one process (reported, item "threads"), with
+  in-process delivery (``launch.intra_process: true``, the default: the subscriber gets
+  the message object, no serialization) and without it (``false``: through the one
+  participant, serialized), in the same run;
 - **raw rclpy** with default settings: a bare publisher process and a bare subscriber
   process (the same message, the same rate);
 - **dora-rs 1.1** (``dora run``, from the ``bench`` extra): a Python source node sends the
@@ -56,12 +59,14 @@ def _summary(lat: list[float], cpu: float | None, warm: int) -> dict[str, Any]:
     return {"n": s.n, "p50": s.median, "p99": s.p99, "min": s.min, "cpu_pct": cpu}
 
 
-def ours(seconds: float, mode: str, transport: str, tmp: str) -> tuple[list[float], float]:
-    """Latencies (ms) and CPU (% of a core) of ImageSource → ImageSink under a Launcher."""
+def ours(seconds: float, mode: str, transport: str, tmp: str, intra_process: bool = True,
+         counts: dict[str, int] | None = None) -> tuple[list[float], float]:
+    """Latencies (ms) and CPU (% of a core) of ImageSource → ImageSink under a Launcher;
+    threads mode fills ``counts`` with the source's in-process / DDS publishes."""
     from sugarcoat.launch import Launcher
     from sugarcoat.launch.description import ComponentSpec
 
-    out = os.path.join(tmp, f"ours-{mode}-{transport}.json")
+    out = os.path.join(tmp, f"ours-{mode}-{transport}-{intra_process}.json")
     topic = {"name": "p7/image", "msg_type": "Image"}
     specs = [
         ComponentSpec(name="p7_source", component_type="bench._components:ImageSource",
@@ -69,7 +74,8 @@ def ours(seconds: float, mode: str, transport: str, tmp: str) -> tuple[list[floa
         ComponentSpec(name="p7_sink", component_type="bench._components:ImageSink",
                       inputs=[topic], config={"out_file": out}),
     ]
-    la = Launcher(activation_timeout=60.0, name=f"p7_{mode}", transport=transport)
+    la = Launcher(activation_timeout=60.0, name=f"p7_{mode}", transport=transport,
+                  intra_process=intra_process)
     la.add_pkg(specs, multiprocessing=mode == "processes")
     la.start()
     try:
@@ -77,6 +83,11 @@ def ours(seconds: float, mode: str, transport: str, tmp: str) -> tuple[list[floa
         c0, t0 = _cpu_seconds(pids), time.monotonic()
         time.sleep(seconds)
         cpu = 100.0 * (_cpu_seconds(pids) - c0) / (time.monotonic() - t0)
+        nodes = getattr(la.backend, "nodes", {})
+        if counts is not None and "p7_source" in nodes:
+            local = nodes["p7_source"].publishers_dict[topic["name"]].local
+            if local is not None:  # None: in-process delivery off, every publish via DDS
+                counts.update(in_process=local.in_process, via_dds=local.via_dds)
     finally:
         la.stop()
     return json.loads(Path(out).read_text()), cpu
@@ -223,6 +234,7 @@ def main(argv: list[str] | None = None) -> int:
         p for p in (repo, os.environ.get("PYTHONPATH", "")) if p)
     notes: list[str] = []
     res: dict[str, dict[str, Any]] = {}
+    counts: dict[str, dict[str, int]] = {"ours_threads": {}, "ours_threads_dds": {}}
     tmp = tempfile.mkdtemp(prefix="sugar-p7-")
     try:
         for key, fn in (
@@ -230,7 +242,10 @@ def main(argv: list[str] | None = None) -> int:
             ("ours", lambda: ours(seconds, "processes", "auto", tmp)),
             ("raw_rclpy", lambda: raw(seconds, plain)),
             ("ours_default_transport", lambda: ours(seconds, "processes", "default", tmp)),
-            ("ours_threads", lambda: ours(seconds, "threads", "auto", tmp)),
+            ("ours_threads", lambda: ours(seconds, "threads", "auto", tmp, True,
+                                          counts["ours_threads"])),
+            ("ours_threads_dds", lambda: ours(seconds, "threads", "auto", tmp, False,
+                                              counts["ours_threads_dds"])),
         ):
             got = fn()
             if got is None:
@@ -238,11 +253,15 @@ def main(argv: list[str] | None = None) -> int:
                              "-e '.[bench]')")
                 continue
             res[key] = _summary(got[0], got[1], warm)
+            if counts.get(key):
+                res[key].update(counts[key])
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     for key, r in res.items():
+        how = (f", publishes in-process {r['in_process']} / DDS {r['via_dds']}"
+               if "in_process" in r else "")
         notes.append(f"{key}: p50 {r['p50']:.2f} ms, p99 {r['p99']:.2f} ms, n={r['n']}, "
-                     f"CPU {r['cpu_pct']:.1f} % of a core")
+                     f"CPU {r['cpu_pct']:.1f} % of a core{how}")
     ok = all(r["n"] >= (seconds * 30 - warm) * 0.8 for r in res.values()) and "ours" in res
     base = res.get("dora")
     ratio = res["ours"]["p50"] / base["p50"] if base and "ours" in res else float("nan")

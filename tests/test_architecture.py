@@ -26,6 +26,7 @@ PURE_MODULES = [
     "sugarcoat.io.supported_types",
     "sugarcoat.io.topic",
     "sugarcoat.io.qos",
+    "sugarcoat.io.intra_process",
     "sugarcoat.core.condition",
     "sugarcoat.system",
     "sugarcoat.system.validate",

@@ -139,6 +139,8 @@ class LocalSubscription:
         self._lock = threading.Lock()
         self._scheduled = False
         self._thread: int | None = None  # the executor thread that ran the last drain
+        self._checked: Any = None  # the executor last looked at, and whether it will do
+        self._usable = False
         #: messages delivered in-process / dropped from the queue (KEEP_LAST overflow)
         self.delivered = 0
         self.dropped = 0
@@ -166,8 +168,17 @@ class LocalSubscription:
             return False
 
     def executor(self) -> Any:
-        """The executor spinning the node, or None."""
-        return self.node.executor
+        """The executor spinning the node, or None — also for a MultiThreadedExecutor:
+        a task there could run beside the subscription's callback group, so such a node
+        keeps DDS delivery."""
+        executor = self.node.executor
+        if executor is not self._checked:
+            from rclpy.executors import MultiThreadedExecutor
+
+            self._checked = executor
+            self._usable = executor is not None and not isinstance(executor,
+                                                                   MultiThreadedExecutor)
+        return executor if self._usable else None
 
     def offer(self, msg: Any, executor: Any) -> None:
         """Queue ``msg`` and make sure a drain task is pending on ``executor``."""
