@@ -137,7 +137,8 @@ class LocalSubscription:
         self.qos: Any = None
         self._queue: deque[Any] = deque()
         self._lock = threading.Lock()
-        self._scheduled = False
+        self._scheduled: Any = None  # the executor a drain task is pending on
+        self._draining = threading.Lock()
         self._thread: int | None = None  # the executor thread that ran the last drain
         self._checked: Any = None  # the executor last looked at, and whether it will do
         self._usable = False
@@ -181,14 +182,16 @@ class LocalSubscription:
         return executor if self._usable else None
 
     def offer(self, msg: Any, executor: Any) -> None:
-        """Queue ``msg`` and make sure a drain task is pending on ``executor``."""
+        """Queue ``msg`` and make sure a drain task is pending on ``executor`` (again when
+        the node moved to another executor since: a task left on the old one may never
+        run)."""
         with self._lock:
             if self._queue.maxlen is not None and len(self._queue) == self._queue.maxlen:
                 self.dropped += 1
             self._queue.append(msg)
-            if self._scheduled:
+            if self._scheduled is executor:
                 return
-            self._scheduled = True
+            self._scheduled = executor
         self._schedule(executor)
 
     def _schedule(self, executor: Any) -> None:
@@ -196,7 +199,7 @@ class LocalSubscription:
             executor.create_task(self._drain)
         except Exception:  # an executor shutting down: the subscriber is going away
             with self._lock:
-                self._scheduled = False
+                self._scheduled = None
                 self._queue.clear()
 
     def _take_dds(self) -> None:
@@ -233,23 +236,24 @@ class LocalSubscription:
     def _drain(self) -> None:
         """The executor task: DDS's pending messages, then those queued now (in the
         executor's thread); more arriving meanwhile get a new task, so other callbacks of
-        the node are not starved."""
-        self._thread = threading.get_ident()
-        self._take_dds()
+        the node are not starved. One drain at a time (a second one, left on an executor
+        the node has left, returns at once)."""
+        if not self._draining.acquire(blocking=False):
+            return
+        try:
+            self._thread = threading.get_ident()
+            self._take_dds()
+            with self._lock:
+                n = len(self._queue)
+            self._deliver(n)
+        finally:
+            self._draining.release()
+        executor = self.executor()
         with self._lock:
-            n = len(self._queue)
-        self._deliver(n)
-        with self._lock:
-            again = bool(self._queue)
-            if not again:
-                self._scheduled = False
+            again = bool(self._queue) and executor is not None
+            self._scheduled = executor if again else None
         if again:
-            executor = self.executor()
-            if executor is None:
-                with self._lock:
-                    self._scheduled = False
-            else:
-                self._schedule(executor)
+            self._schedule(executor)
 
     def _log_error(self, exc: BaseException) -> None:
         try:

@@ -339,3 +339,26 @@ def test_switching_paths_keeps_order_and_delivers_each_once(ctx: Any, spinner: S
         assert got == list(range(n))
     finally:
         other_ctx.try_shutdown()
+
+
+def test_a_node_moved_to_another_executor_still_gets_its_queue(
+        ctx: Any, spinner: Spinner) -> None:
+    """threads mode moves a node the EventsExecutor refuses to a SingleThreadedExecutor:
+    a drain task left on the old executor must not stall the subscription."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    topic = Topic("/ipc/moved", "Int32")
+    sink = Sink(ctx, "ipc_moved_sink", topic)
+    old = spinner.add(sink.node, spin=False)  # never spun: its task never runs
+    node, pub = _source(ctx, "ipc_moved_src", topic)
+    first = pub.publish(1)
+    assert pub.local.in_process == 1
+    old.remove_node(sink.node)
+    old.shutdown(timeout_sec=0.5)
+    new = SingleThreadedExecutor(context=ctx)
+    new.add_node(sink.node)
+    spinner.executors.append(new)
+    spinner.spin(new)
+    second = pub.publish(2)
+    assert wait_for(lambda: len(sink.snapshot()) == 2, timeout=10.0)
+    assert sink.snapshot() == [first, second] and pub.local.in_process == 2
