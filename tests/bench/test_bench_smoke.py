@@ -164,3 +164,18 @@ def test_report_renders_full_over_quick(tmp_path):
 def test_run_all_rejects_unknown_ids():
     proc = _run(["-m", "bench.run_all", "--quick", "--only", "P42"], timeout=30)
     assert proc.returncode == 2 and "unknown benchmark ids" in proc.stderr
+
+
+def test_p7_conversion_measures_the_wire_and_the_setter():
+    """The conversion probe reads rclpy's own serialization (XCDR1 little-endian, 921,652
+    bytes with the frame id "camera") and what rosidl's setter does with an array."""
+    r = _snippet("""
+        import json
+        from bench.p7_conversion import inproc
+        print(json.dumps(inproc(2)))
+    """)
+    assert r["encapsulation"] == "00 01 00 00"
+    assert r["serialized_bytes"] == 921652  # 4 bytes more than P7's (no frame id)
+    assert r["array kept without copy (checks off)"] is False
+    assert r["array kept without copy (check_fields=True)"] is True
+    assert r["serialize_message"].endswith("faults/call)")
