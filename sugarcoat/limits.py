@@ -24,6 +24,7 @@ __all__ = [
     "MAX_HEARTBEAT_RATE_HZ",
     "MAX_FALLBACK_RATE_HZ",
     "MAX_PUBLISH_RATE_HZ",
+    "MAX_LOG_LINES",
     "check_seconds",
     "check_rate",
 ]
@@ -44,6 +45,8 @@ MAX_HEARTBEAT_RATE_HZ = 100.0
 MAX_FALLBACK_RATE_HZ = 100.0
 #: ``publish_message``'s ``rate``
 MAX_PUBLISH_RATE_HZ = 1000.0
+#: log lines the dashboard keeps per component (``Hub(log_lines=)``)
+MAX_LOG_LINES = 1000
 
 
 class LimitError(SugarcoatError, ValueError):

@@ -8,6 +8,8 @@
 ``GET  /api/systems/{s}/events?last=N``                     recent firings (oldest first)
 ``GET  /api/systems/{s}/topics``                            the topics' latest values
 ``GET  /api/systems/{s}/topics/image?name=/t``              the latest picture of a topic
+``GET  /api/systems/{s}/params``                            the components' live parameters
+``GET  /api/systems/{s}/logs?component=c&last=N``           recent log lines (oldest first)
 ``POST /api/systems/{s}/components/{c}/{start|stop|restart}`` lifecycle commands
 ``POST /api/systems/{s}/components/{c}/actions/{a}``        ``{"args": {...}}``: the result
 ``PUT  /api/systems/{s}/components/{c}/config/{field}``     ``{"value": ...}``
@@ -36,6 +38,7 @@ from starlette.websockets import WebSocketDisconnect
 
 from sugarcoat.control.names import HISTORY, MAX_PAYLOAD, ros_token
 from sugarcoat.errors import ControlError, NoSuchSystemError
+from sugarcoat.limits import MAX_LOG_LINES
 
 __all__ = ["create_app", "MAX_BODY"]
 
@@ -159,6 +162,17 @@ def create_app(hub: Any, token: str | None = None) -> FastAPI:
             raise HTTPException(404, f"no picture on {name!r} yet")
         return Response(got[1], media_type=got[0], headers={"Cache-Control": "no-store"})
 
+    @app.get("/api/systems/{system}/params", tags=["read"],
+             summary="The live ROS parameters of each component's config fields")
+    def params(system: str) -> dict[str, dict[str, Any]]:
+        return hub.params.views(system_of(system))
+
+    @app.get("/api/systems/{system}/logs", tags=["read"],
+             summary="The recent /rosout lines of the components (oldest first)")
+    def logs(system: str, component: str | None = Query(None, max_length=256),
+             last: int = Query(0, ge=0, le=MAX_LOG_LINES)) -> list[dict[str, Any]]:
+        return hub.logs.lines_of(system_of(system), component, last)
+
     # --- commands -----------------------------------------------------------------------
     @app.post("/api/systems/{system}/components/{component}/{verb}", tags=["command"],
               summary="start, stop or restart a component", dependencies=[Depends(authorize)])
@@ -210,7 +224,7 @@ def create_app(hub: Any, token: str | None = None) -> FastAPI:
         undo = hub.listen(lambda u: loop.call_soon_threadsafe(put, u))
         try:
             await socket.send_text(json.dumps({
-                "type": "hello", "state": hub.state(),
+                "type": "hello", "state": hub.state(), "log_lines": hub.logs.lines,
                 "firings": {s: hub.firings(s, 50) for s in hub.systems()}}, default=str))
             while True:
                 update = await queue.get()

@@ -2,9 +2,12 @@
 
 A :class:`Hub` owns one :class:`~sugarcoat.control.client.ControlClient` (discovery, state,
 history, commands) and one :class:`~sugarcoat.ui.sampler.TopicSampler` (topic values, in
-their own node and threads). A watcher thread finds systems, follows their firings (the
-recent ones come from the control plane's history at once) and pushes every change to the
-listeners (:meth:`listen`): ``{"type": "state" | "firing" | "topics" | "systems", ...}``.
+their own node and threads); on the sampler's node, a :class:`~sugarcoat.ui.live.LiveParams`
+(the components' live ROS parameters) and a :class:`~sugarcoat.ui.live.LogTail` (their
+/rosout lines). A watcher thread finds systems, follows their firings (the recent ones come
+from the control plane's history at once) and pushes every change to the listeners
+(:meth:`listen`): ``{"type": "state" | "firing" | "topics" | "params" | "logs", ...}``
+(``logs``: the new lines of a system, at most every :data:`STATE_PERIOD` s).
 """
 
 from __future__ import annotations
@@ -46,15 +49,21 @@ class Hub:
     Args:
         systems: serve only these system names (``sugar run --ui``); None: every one.
         sample_rate: topic samples per second per topic.
+        log_lines: log lines kept per component (at most
+            :data:`~sugarcoat.limits.MAX_LOG_LINES`).
     """
 
-    def __init__(self, systems: list[str] | None = None, sample_rate: float = 4.0) -> None:
+    def __init__(self, systems: list[str] | None = None, sample_rate: float = 4.0,
+                 log_lines: int = 100) -> None:
         from sugarcoat.control.client import ControlClient
+        from sugarcoat.ui.live import LiveParams, LogTail
         from sugarcoat.ui.sampler import TopicSampler
 
         self.only = set(systems) if systems else None
         self.client = ControlClient()
         self.sampler = TopicSampler(sample_rate, on_sample=self._on_topics)
+        self.logs = LogTail(self.sampler.node, log_lines)
+        self.params = LiveParams(self.sampler.node, on_change=self._on_params)
         self._lock = threading.Lock()
         self._states: dict[str, dict[str, Any]] = {}
         self._keys: dict[str, Any] = {}
@@ -142,6 +151,8 @@ class Hub:
                 except Exception:  # noqa: BLE001 - the context is going away
                     return
                 self._on_state(system, hosts)
+            for system, lines in self.logs.take().items():
+                self._push({"type": "logs", "system": system, "lines": lines})
             time.sleep(STATE_PERIOD)
 
     def _on_state(self, system: str, hosts: dict[str, Any]) -> None:
@@ -157,6 +168,7 @@ class Hub:
             if path and self._files.get(system) != path:
                 self._files[system] = path
                 self._follow_topics(system, path)
+        self._watch_components(system, hosts)
         if changed:
             self._push({"type": "state", "system": system, "hosts": hosts})
 
@@ -168,6 +180,26 @@ class Hub:
                 self.sampler.follow(system, t["name"], t["type"])
             except Exception:  # noqa: BLE001 - an unknown type: that topic is not shown
                 continue
+
+    def _watch_components(self, system: str, hosts: dict[str, Any]) -> None:
+        """Follow the parameters and log lines of every component the state names."""
+        from sugarcoat.ui.model import describe_system
+
+        comps = describe_system(self._files[system])["components"] \
+            if self._files.get(system) else {}
+        rows: dict[str, dict[str, Any]] = {}
+        for host, st in hosts.items():  # a component another host runs: its host's row
+            for c in st.get("components", []):
+                if c["name"] not in rows or c.get("host") == host:
+                    rows[c["name"]] = c
+        for name, c in rows.items():
+            fqn = c.get("node") or f"/{name}"
+            fields = [f["name"] for f in comps.get(name, {}).get("config", [])]
+            self.params.watch(system, name, fqn, fields, int(c.get("pid") or 0))
+            self.logs.watch(system, name, fqn)
+
+    def _on_params(self, system: str, component: str, view: dict[str, Any]) -> None:
+        self._push({"type": "params", "system": system, "component": component, **view})
 
     def _on_topics(self, views: list[dict[str, Any]]) -> None:
         self._push({"type": "topics", "topics": views})
@@ -221,5 +253,7 @@ class Hub:
         self._running = False
         for t in self._threads:
             t.join(timeout=3.0)
+        self.params.close()
+        self.logs.close()
         self.sampler.close()
         self.client.close()

@@ -109,6 +109,24 @@ class Peer:
         finally:
             self.node.destroy_client(cli)
 
+    def set_parameter(self, node: str, name: str, value: Any, timeout: float = 10.0) -> None:
+        """Set ROS parameter ``name`` of ``node`` through its set_parameters, as ``ros2 param
+        set`` would (not through Sugarcoat)."""
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+
+        cli = self.node.create_client(SetParameters, f"/{node}/set_parameters")
+        try:
+            assert cli.wait_for_service(timeout_sec=timeout), f"/{node} has no parameters"
+            req = SetParameters.Request(parameters=[Parameter(name, value=value)
+                                                    .to_parameter_msg()])
+            fut = cli.call_async(req)
+            assert wait_until(fut.done, timeout, 0.02), "set_parameters did not answer"
+            result = fut.result().results[0]
+            assert result.successful, result.reason
+        finally:
+            self.node.destroy_client(cli)
+
     def close(self) -> None:
         """Stop spinning; shut the context down."""
         self._running = False

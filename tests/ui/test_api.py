@@ -53,7 +53,8 @@ def test_openapi_documents_the_api(api: Any) -> None:
               "/api/systems/{system}/components/{component}/{verb}",
               "/api/systems/{system}/components/{component}/actions/{action}",
               "/api/systems/{system}/components/{component}/config/{field}",
-              "/api/systems/{system}/events/{event}/trigger"):
+              "/api/systems/{system}/events/{event}/trigger",
+              "/api/systems/{system}/params", "/api/systems/{system}/logs"):
         assert p in paths, p
 
 
@@ -118,6 +119,57 @@ def test_set_config_changes_the_ros_parameter_and_shows_refusals(api: Any, peer:
                       json={"value": 1}).json()
     assert not unknown["ok"] and "speed" in unknown["error"]  # did-you-mean
     api.put(url, json={"value": 0.3})
+
+
+def test_params_show_the_live_value_set_from_elsewhere(api: Any, peer: Any) -> None:
+    url = "/api/systems/ui_demo/params"
+
+    def speed() -> Any:
+        driver = api.get(url).json().get("driver", {})
+        return driver.get("values", {}).get("speed") if driver.get("live") else None
+
+    assert wait_until(lambda: speed() == pytest.approx(0.3), 20.0, 0.1), api.get(url).json()
+    assert api.get(url).json()["driver"]["node"] == "/driver"
+    got: list[dict[str, Any]] = []
+    done = threading.Event()
+    with api.websocket_connect("/api/ws") as ws:
+        assert ws.receive_json()["type"] == "hello"
+
+        def read() -> None:
+            while not done.is_set():
+                msg = ws.receive_json()
+                if msg["type"] == "params" and msg["component"] == "driver" and \
+                        msg["values"].get("speed") == pytest.approx(0.65):
+                    got.append(msg)
+                    done.set()
+
+        reader = threading.Thread(target=read, daemon=True)
+        reader.start()
+        peer.set_parameter("driver", "speed", 0.65)  # as ros2 param set: not through us
+        assert done.wait(10.0), "no params update pushed on the WebSocket"
+    assert speed() == pytest.approx(0.65)
+    assert set(api.get(url).json()["battery"]["values"]) >= {"loop_rate", "initial_level"}
+    peer.set_parameter("driver", "speed", 0.3)
+    assert wait_until(lambda: speed() == pytest.approx(0.3), 10.0, 0.1)
+
+
+def test_logs_keep_each_components_lines_with_their_level(api: Any) -> None:
+    res = api.post("/api/systems/ui_demo/components/battery/actions/recharge",
+                   json={"args": {"level": 150}}).json()
+    assert not res["ok"] and "returned False" in res["error"], res  # and it logged why
+
+    def line() -> Any:
+        lines = api.get("/api/systems/ui_demo/logs", params={"component": "battery"}).json()
+        return next((x for x in lines if "level 150 not in 0..100" in x["msg"]), None)
+
+    got = wait_until(line, 10.0, 0.1)
+    assert got, api.get("/api/systems/ui_demo/logs").json()
+    assert got["level_name"] == "warn" and got["logger"] == "battery"
+    assert got["component"] == "battery"
+    driver = api.get("/api/systems/ui_demo/logs", params={"component": "driver"}).json()
+    assert not [x for x in driver if "level 150" in x["msg"]]
+    assert len(api.get("/api/systems/ui_demo/logs", params={"last": 1}).json()) == 1
+    assert api.get("/api/systems/ui_demo/logs", params={"last": 10**6}).status_code == 422
 
 
 def test_call_an_action_returns_its_result(api: Any) -> None:

@@ -103,3 +103,38 @@ def test_a_topic_carrying_an_image_shows_a_picture(page: Any, peer: Any) -> None
             "i => i.complete ? [i.naturalWidth, i.naturalHeight] : null") == [8, 6]
 
     assert wait_until(shown, 20.0, 0.3), "no 8x6 picture of the camera topic"
+
+
+def test_a_config_field_shows_the_live_parameter_set_elsewhere(page: Any, peer: Any) -> None:
+    field = page.locator('input[data-field="driver.speed"][data-source="live"]')
+    field.wait_for(timeout=15000)
+    assert float(field.input_value()) == pytest.approx(0.3)
+    peer.set_parameter("driver", "speed", 0.45)  # as ros2 param set would: not the page
+    try:
+        page.wait_for_function(
+            "() => document.querySelector('input[data-field=\"driver.speed\"]').value"
+            " === '0.45'", timeout=10000)
+        page.reload()  # a page opened later shows the live value too, not the file's 0.3
+        page.locator('input[data-field="driver.speed"][data-source="live"]') \
+            .wait_for(timeout=15000)
+        assert float(page.locator('input[data-field="driver.speed"]').input_value()) \
+            == pytest.approx(0.45)
+    finally:
+        peer.set_parameter("driver", "speed", 0.3)
+
+
+def test_log_lines_show_with_their_level_and_as_text(page: Any) -> None:
+    markup = '<img src=x onerror="window.__pwned=1"><b id="injected">bold</b>'
+    action = page.locator('.action:has(button[data-action="battery.recharge"])')
+    action.locator('input[data-param="level"]').fill(markup)  # not JSON: sent as a string
+    action.locator("button").click()
+    line = page.locator('ol.logs[data-logs="battery"] li.log[data-level="warn"]',
+                        has_text='id="injected"')  # not an earlier test's line
+    line.first.wait_for(timeout=15000)
+    assert markup in line.first.inner_text()  # the component logged it; shown as text
+    assert "not in 0..100" in line.first.inner_text()
+    assert "WARN" in line.first.locator(".level").inner_text()
+    assert page.locator("#injected").count() == 0
+    assert page.evaluate("() => window.__pwned") is None
+    driver = page.locator('ol.logs[data-logs="driver"] li', has_text='id="injected"')
+    assert driver.count() == 0

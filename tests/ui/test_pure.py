@@ -115,3 +115,53 @@ def test_sugar_ui_refuses_a_bad_address() -> None:
     assert "not an address" in res.stderr and "Traceback" not in res.stderr
     helptext = CliRunner().invoke(app, ["run", "--help"]).stdout
     assert "--ui" in helptext and "--ui-bind" in helptext
+
+
+class _Node:
+    """Enough of an rclpy node for LogTail and LiveParams (nothing is spun)."""
+
+    def create_subscription(self, *args: object, **kwargs: object) -> object:
+        return object()
+
+    def destroy_subscription(self, sub: object) -> None:
+        pass
+
+
+def _log(name: str, msg: str, level: int = 20, sec: int = 1) -> SimpleNamespace:
+    return SimpleNamespace(name=name, msg=msg, level=level,
+                           stamp=SimpleNamespace(sec=sec, nanosec=0))
+
+
+def test_log_tail_keeps_the_last_lines_of_each_components_loggers() -> None:
+    from sugarcoat.limits import MAX_LOG_LINES, LimitError
+    from sugarcoat.ui.live import MAX_LOG_TEXT, LogTail, logger_of
+
+    assert logger_of("/front/battery") == "front.battery" and logger_of("/driver") == "driver"
+    for bad in (0, MAX_LOG_LINES + 1, True, 2.0):
+        with pytest.raises(LimitError):
+            LogTail(_Node(), bad)  # type: ignore[arg-type]
+    tail = LogTail(_Node(), 3)
+    tail.watch("s", "front_battery", "/front/battery")
+    tail.watch("s", "driver", "/driver")
+    for i in range(5):
+        tail._on_log(_log("front.battery", f"line {i}", sec=i))
+    tail._on_log(_log("front.battery.planner", "child", 40, sec=9))  # a child logger
+    tail._on_log(_log("front", "not a component", sec=9))
+    tail._on_log(_log("driver_x", "not the driver", sec=9))
+    tail._on_log(_log("driver", "x" * (MAX_LOG_TEXT + 10), 30, sec=10))
+    front = tail.lines_of("s", "front_battery")
+    assert [x["msg"] for x in front] == ["line 3", "line 4", "child"]
+    assert front[-1]["level_name"] == "error" and front[-1]["component"] == "front_battery"
+    (driver,) = tail.lines_of("s", "driver")
+    assert len(driver["msg"]) == MAX_LOG_TEXT + 1 and driver["level_name"] == "warn"
+    assert [x["msg"][:4] for x in tail.lines_of("s", last=2)] == ["chil", "xxxx"]
+    taken = tail.take()
+    assert len(taken["s"]) == 7 and tail.take() == {}
+
+
+def test_a_parameter_value_too_large_is_left_out() -> None:
+    from sugarcoat.ui.live import MAX_VALUE_JSON, _bounded
+
+    assert _bounded([1.5, 2.5]) == ([1.5, 2.5], "")
+    value, why = _bounded("x" * MAX_VALUE_JSON)
+    assert value is None and "at most" in why

@@ -6,7 +6,7 @@
     token: new URLSearchParams(location.hash.slice(1)).get("token") ||
            sessionStorage.getItem("sugar-token") || "",
     states: {}, firings: {}, info: {}, topics: {}, current: null, allowed: false,
-    results: {},
+    results: {}, params: {}, logs: {}, logMax: 100,
   };
   if (S.token) sessionStorage.setItem("sugar-token", S.token);
   const $ = (sel, root) => (root || document).querySelector(sel);
@@ -64,6 +64,16 @@
     const topics = await api("GET", `/api/systems/${enc(name)}/topics`);
     if (Array.isArray(topics)) for (const t of topics) S.topics[name + " " + t.topic] = t;
     renderTopics();
+    const params = await api("GET", `/api/systems/${enc(name)}/params`);
+    if (params && !("ok" in params)) {
+      for (const [c, v] of Object.entries(params)) setParams(name, c, v);
+    }
+    const lines = await api("GET", `/api/systems/${enc(name)}/logs`);
+    if (Array.isArray(lines)) {
+      S.logs[name] = {};
+      addLogs(name, lines);
+      renderLogs();
+    }
   }
   const comps = (name) => {
     const out = [];
@@ -153,9 +163,10 @@
         el("h3", {text: `${name} `}, el("small", {class: "muted", text: c.type})));
       if (c.error) part.append(el("p", {class: "refusal", text: c.error}));
       for (const f of c.config) {
-        const shown = typeof f.value === "string" ? f.value : JSON.stringify(f.value);
-        const input = el("input", {value: shown, "data-field":
-          `${name}.${f.name}`, title: f.description || f.type});
+        const live = liveValue(S.current, name, f.name);
+        const input = el("input", {value: fieldText(live ? live.value : f.value),
+          "data-field": `${name}.${f.name}`, "data-source": live ? "live" : "file",
+          title: f.description || f.type});
         const note = el("span", {class: "refusal", "data-refusal": `${name}.${f.name}`});
         const set = async () => {
           let value = input.value;
@@ -194,9 +205,71 @@
           "data-action": `${name}.${a.name}`, title: a.description, onclick: run}),
           ...inputs, out));
       }
+      part.append(el("div", {class: "logs-head muted", text: "log"}),
+        el("ol", {class: "logs", "data-logs": name}));
       box.append(part);
     }
+    renderLogs();
     renderComponents();
+  }
+
+  // --- live parameters -------------------------------------------------------------
+  const fieldText = (v) => typeof v === "string" ? v : JSON.stringify(v);
+  function liveValue(system, comp, field) {
+    const v = (S.params[system] || {})[comp];
+    return v && v.values && field in v.values && !(v.errors || {})[field]
+      ? {value: v.values[field]} : null;
+  }
+  function setParams(system, comp, view) {
+    (S.params[system] = S.params[system] || {})[comp] = view;
+    if (system !== S.current) return;
+    for (const input of document.querySelectorAll("#details input[data-field]")) {
+      const [c, ...rest] = input.dataset.field.split(".");
+      const live = c === comp ? liveValue(system, comp, rest.join(".")) : null;
+      if (!live) continue;
+      input.dataset.source = "live";
+      // never overwrite what someone is typing
+      if (document.activeElement !== input) input.value = fieldText(live.value);
+    }
+  }
+
+  // --- logs ------------------------------------------------------------------------
+  function addLogs(system, lines) {
+    const by = (S.logs[system] = S.logs[system] || {});
+    for (const l of lines) {
+      const kept = (by[l.component] = by[l.component] || []);
+      kept.push(l);
+      if (kept.length > S.logMax) kept.splice(0, kept.length - S.logMax);
+    }
+  }
+  function logItem(l) {
+    const t = new Date((l.time || 0) * 1000).toLocaleTimeString();
+    return el("li", {class: "log l-" + l.level_name, "data-level": l.level_name},
+      el("span", {class: "muted", text: t + " "}),
+      el("span", {class: "level", text: l.level_name.toUpperCase() + " "}),
+      el("span", {class: "logger muted", text: "[" + l.logger + "] "}),
+      el("span", {class: "msg", text: l.msg}));
+  }
+  function renderLogs() {
+    const by = S.logs[S.current] || {};
+    for (const list of document.querySelectorAll("#details ol.logs")) {
+      list.replaceChildren(...(by[list.dataset.logs] || []).map(logItem));
+      list.scrollTop = list.scrollHeight;
+    }
+  }
+  function appendLogs(system, lines) {
+    addLogs(system, lines);
+    if (system !== S.current) return;
+    const lists = {};
+    for (const list of document.querySelectorAll("#details ol.logs"))
+      lists[list.dataset.logs] = list;
+    for (const l of lines) {
+      const list = lists[l.component];
+      if (!list) continue;
+      list.append(logItem(l));
+      while (list.children.length > S.logMax) list.firstElementChild.remove();
+      list.scrollTop = list.scrollHeight;
+    }
   }
 
   // --- events ----------------------------------------------------------------------
@@ -295,6 +368,7 @@
   function onUpdate(u) {
     if (u.type === "hello") {
       S.states = {}; S.firings = {};
+      if (u.log_lines) S.logMax = u.log_lines;
       for (const [n, hosts] of Object.entries(u.state)) S.states[n] = hosts;
       for (const [n, fs] of Object.entries(u.firings)) S.firings[n] = fs;
       renderSystems();
@@ -306,6 +380,10 @@
       if (u.system === S.current) renderComponents();
     } else if (u.type === "firing") {
       addFiring(u.system, u.firing);
+    } else if (u.type === "params") {
+      setParams(u.system, u.component, u);
+    } else if (u.type === "logs") {
+      appendLogs(u.system, u.lines);
     } else if (u.type === "topics") {
       for (const t of u.topics) {
         S.topics[t.system + " " + t.topic] = t;
