@@ -64,6 +64,24 @@ def _bounded(value: Any) -> tuple[Any, str]:
     return value, ""
 
 
+def _values(pairs: Iterable[tuple[str, Any]]) -> dict[str, Any]:
+    """``{name: value}`` of ``(name, ParameterValue)`` pairs; a parameter not set (a nested
+    config's name, which has no parameter of its own) or of a type rclpy does not know is
+    left out (the page shows the file's value)."""
+    from rcl_interfaces.msg import ParameterType
+    from rclpy.parameter import parameter_value_to_python
+
+    out = {}
+    for name, msg in pairs:
+        if msg.type == ParameterType.PARAMETER_NOT_SET:
+            continue
+        try:
+            out[name] = parameter_value_to_python(msg)
+        except Exception:  # noqa: BLE001 - a peer's message is input
+            continue
+    return out
+
+
 class _Watched:
     def __init__(self, fqn: str, names: Iterable[str], pid: int) -> None:
         self.fqn = fqn
@@ -141,32 +159,21 @@ class LiveParams:
         fut.add_done_callback(lambda f: self._on_reply(key, fqn, names, f))
 
     def _on_reply(self, key: Key, fqn: str, names: list[str], fut: Any) -> None:
-        from rclpy.parameter import parameter_value_to_python
-
-        res = fut.result() if not fut.cancelled() else None
+        try:
+            res = None if fut.cancelled() else fut.result()
+        except Exception:  # noqa: BLE001 - the node went away mid-call: asked again later
+            res = None
         if res is None:
             return
-        got = {}
-        for name, msg in zip(names, res.values, strict=False):
-            try:
-                got[name] = parameter_value_to_python(msg)
-            except Exception:  # noqa: BLE001 - a type rclpy does not know: left out
-                continue
-        self._store(key, fqn, got, fetched=True)
+        self._store(key, fqn, _values(zip(names, res.values, strict=False)), fetched=True)
 
     def _on_event(self, msg: Any) -> None:
-        from rclpy.parameter import parameter_value_to_python
-
         with self._lock:
             keys = [k for k, w in self._watched.items() if w.fqn == msg.node]
         if not keys:
             return
-        got = {}
-        for p in list(msg.new_parameters) + list(msg.changed_parameters):
-            try:
-                got[p.name] = parameter_value_to_python(p.value)
-            except Exception:  # noqa: BLE001 - a peer's message is input
-                continue
+        got = _values((p.name, p.value) for p in
+                      list(msg.new_parameters) + list(msg.changed_parameters))
         for key in keys:
             self._store(key, msg.node, got, fetched=False)
 

@@ -165,3 +165,14 @@ def test_a_parameter_value_too_large_is_left_out() -> None:
     assert _bounded([1.5, 2.5]) == ([1.5, 2.5], "")
     value, why = _bounded("x" * MAX_VALUE_JSON)
     assert value is None and "at most" in why
+
+
+def test_parameters_not_set_are_left_out() -> None:
+    from rcl_interfaces.msg import ParameterType, ParameterValue
+
+    from sugarcoat.ui.live import _values
+
+    got = _values([("speed", ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                            double_value=0.5)),
+                   ("limits", ParameterValue(type=ParameterType.PARAMETER_NOT_SET))])
+    assert got == {"speed": 0.5}
