@@ -11,6 +11,11 @@ Values are bounded when the record is made (:func:`bound_value`): a string longe
 keeps its first items and a marker, bytes longer than that a marker; a ROS message or an
 array is copied into plain data, so a record never keeps a message (or its buffer) alive.
 A record's JSON line is therefore at most a few hundred KB whatever the topic carries.
+
+Cost on the event hot path (:meth:`TraceRecorder.record` runs in an event's worker after
+its actions): a record's JSON line is made only when a sink writes it or a reader asks
+(:meth:`TraceRecord.json_line`, once per record however many recorders keep it); the ring
+counts a record by an upper bound of that line's length found without serialising it.
 """
 
 from __future__ import annotations
@@ -173,6 +178,20 @@ class TraceRecord:
     actions: tuple[ActionOutcome, ...] = ()
     owner: str = ""
     latency: float = 0.0
+    _line: str | None = attrs.field(default=None, init=False, repr=False, eq=False)
+
+    def json_line(self) -> str:
+        """The record's JSON line (no newline), made once: every recorder, sink and the
+        control plane that get this record share it.
+
+        Raises:
+            TypeError, ValueError: a value JSON cannot encode.
+        """
+        line = self._line
+        if line is None:
+            line = json.dumps(self.to_dict(), sort_keys=True)
+            object.__setattr__(self, "_line", line)
+        return line
 
     @property
     def ok(self) -> bool:
@@ -193,8 +212,65 @@ class TraceRecord:
 
 
 def record_line(record: TraceRecord) -> str:
-    """The JSON line of a record (no newline)."""
-    return json.dumps(record.to_dict(), sort_keys=True)
+    """The JSON line of a record (no newline; made once per record)."""
+    return record.json_line()
+
+
+#: JSON characters of a record besides its strings and values: the seven keys, separators,
+#: braces, three numbers and ``ok``; per action the same for its four keys
+_RECORD_FIXED = 96 + 3 * 24
+_ACTION_FIXED = 64 + 24 + 5
+_encode_str = json.encoder.encode_basestring_ascii  # what json.dumps uses: exact length
+
+
+def _json_size_bound(value: Any) -> int | None:
+    """An upper bound of the JSON length of a bounded value (:func:`bound_value`'s output)
+    as :func:`to_jsonable` converts it; None for anything else."""
+    if value is None or value is True or value is False:
+        return 5
+    if isinstance(value, float):
+        return 24  # the longest repr of a double; "nan"/"inf" become short strings
+    if isinstance(value, int):
+        return 21 if -10**19 < value < 10**19 else None
+    if isinstance(value, str):
+        return len(_encode_str(value))
+    if isinstance(value, bytes):
+        return 2 * len(value) + 2  # hex
+    if isinstance(value, dict):
+        total = 2
+        for k, v in value.items():
+            size = _json_size_bound(v)
+            if size is None or not isinstance(k, str):
+                return None
+            total += len(_encode_str(k)) + size + 4
+        return total
+    if isinstance(value, list | tuple):
+        total = 2
+        for v in value:
+            size = _json_size_bound(v)
+            if size is None:
+                return None
+            total += size + 2
+        return total
+    return None
+
+
+def _record_size(record: TraceRecord) -> int:
+    """Bytes a record counts for in a ring: an upper bound of its JSON line's length,
+    found without serialising it (its line when already made; the line itself for values
+    the bound does not know)."""
+    if record._line is not None:
+        return len(record._line)
+    size = _json_size_bound(record.values)
+    if size is not None:
+        size += _RECORD_FIXED + len(_encode_str(record.event)) + len(_encode_str(record.owner))
+        for a in record.actions:
+            size += _ACTION_FIXED + len(_encode_str(a.action)) + len(_encode_str(a.message))
+        return size
+    try:
+        return len(record.json_line())
+    except (TypeError, ValueError):
+        return 1024
 
 
 class TraceSink:
@@ -263,16 +339,13 @@ class TraceRecorder:
     def record(self, record: TraceRecord) -> None:
         """Write ``record`` to the sink, store it (waking :meth:`wait_for`), call the
         listeners."""
-        try:
-            line: str | None = record_line(record)
-        except (TypeError, ValueError):
-            line = None
-        size = len(line) if line is not None else 1024
-        if self.sink is not None and line is not None:  # written before waiters wake
+        # hot path (an event's worker, after its actions): no JSON unless a sink wants it
+        if self.sink is not None:  # written before waiters wake
             try:
-                self.sink.write(record, line)
+                self.sink.write(record, record.json_line())
             except (OSError, TypeError, ValueError):
                 pass
+        size = _record_size(record)
         with self._cond:
             self._ring.append((record, size))
             self._bytes += size
@@ -299,7 +372,7 @@ class TraceRecorder:
 
     @property
     def ring_bytes(self) -> int:
-        """JSON bytes of the kept records."""
+        """JSON bytes of the kept records (an upper bound: see :func:`_record_size`)."""
         with self._lock:
             return self._bytes
 

@@ -121,3 +121,42 @@ def test_ring_is_bounded_by_bytes_too():
     assert r.records()[-1].time == 199.0
     r.clear()
     assert r.ring_bytes == 0
+
+
+def test_ring_counts_an_upper_bound_of_the_json_without_serialising():
+    """The hot path (a recorder with no sink) makes no JSON line; the size the ring counts
+    is never below the line's real length (unicode, control characters, nested values,
+    bytes, non-finite floats); a value the bound does not know falls back to the line."""
+    records = [
+        TraceRecord("p1", 1.7e9, {"/p1.data": 12345.678}, (ActionOutcome("add", True, "True"),),
+                    "p1_monitor", 1e-4),
+        TraceRecord("é\x01\"ev", -1e-300, {
+            "/a": "☃\U0001F600\n\x00\\" * 50, "/b": [1, 2.5, None, True, "x", -2.2e-308],
+            "/c": {"k\u2028": b"\x00\xff" * 30, "d": {"e": [[-10**18]]}},
+            "/n": float("nan"), "/m": float("-inf")},
+            (ActionOutcome("a\u00e9", False, "err\x02" * 300, 1.0), ActionOutcome("b", True)),
+            "own\u00ff", float("inf")),
+        TraceRecord("e", 0.0),
+        TraceRecord("e", 1.0, {"/big": 10**30, "/arr": np.arange(3)}),
+    ]
+    for rec in records:
+        r = TraceRecorder()
+        r.record(rec)
+        exact = len(json.dumps(rec.to_dict(), sort_keys=True))
+        assert exact <= r.ring_bytes < exact + 1024, (rec.event, exact, r.ring_bytes)
+    assert records[0]._line is None and records[2]._line is None  # never serialised
+    line = records[0].json_line()
+    assert line is records[0].json_line() == json.dumps(records[0].to_dict(), sort_keys=True)
+
+
+def test_the_json_line_is_made_once_for_every_recorder_and_the_sink(tmp_path):
+    path = tmp_path / "t.jsonl"
+    with TraceSink(path) as sink:
+        shared = TraceRecorder(sink=sink)
+        own = TraceRecorder()
+        own.add_listener(shared.record)
+        rec = TraceRecord("e", 1.0, {"/x": 1.5})
+        own.record(rec)
+        line = rec._line
+        assert line is not None and shared.ring_bytes == len(line) <= own.ring_bytes
+    assert path.read_text().splitlines() == [line]
