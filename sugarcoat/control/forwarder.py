@@ -2,17 +2,18 @@
 
 The events a component hosts run inside its process (processes mode); their trace records
 reach the launcher's control plane over ``<component>/_sugar_firings`` (``EventFiring``,
-reliable, transient-local depth 50). The trace listener only queues the record; a daemon
+reliable, transient-local depth 50). The trace listener only queues the record (a
+:class:`~sugarcoat.control.firing_queue.FiringQueue`: one wake-up per batch); a daemon
 thread converts and publishes it, off the event's worker. ``<component>/_sugar_trigger``
 (``ControlCommand``, target: the event) fires one of them by hand for ``sugar trigger``.
 """
 
 from __future__ import annotations
 
-import collections
 import threading
 from typing import Any
 
+from sugarcoat.control.firing_queue import FiringQueue
 from sugarcoat.control.names import HOSTED_TRIGGER, MAX_TARGET, hosted_firings_topic
 from sugarcoat.control.records import fill_firing
 
@@ -39,8 +40,7 @@ class HostedFirings:
         self._cls = EventFiring
         self._pub = node.create_publisher(EventFiring, hosted_firings_topic(node.get_name()),
                                           firings_qos())
-        self._queue: collections.deque[Any] = collections.deque()
-        self._wake = threading.Event()
+        self._queue = FiringQueue(_QUEUE_MAX)
         self._stop = threading.Event()
         self._node = node
         self._trigger = node.create_service(
@@ -63,16 +63,12 @@ class HostedFirings:
         return resp
 
     def _on_record(self, record: Any) -> None:
-        if len(self._queue) < _QUEUE_MAX:
-            self._queue.append(record)
-        self._wake.set()
+        self._queue.put(record)
 
     def _run(self) -> None:
         while not self._stop.is_set():
-            self._wake.wait(1.0)
-            self._wake.clear()
-            while self._queue:
-                record = self._queue.popleft()
+            self._queue.wait(1.0, self._stop)
+            for record in self._queue.take():
                 try:
                     self._pub.publish(fill_firing(self._cls(), record, "", ""))
                 except Exception:  # noqa: BLE001 - the node is going away
@@ -89,7 +85,7 @@ class HostedFirings:
         except ValueError:
             pass
         self._stop.set()
-        self._wake.set()
+        self._queue.wake()
         self._thread.join(timeout=1.0)
 
 

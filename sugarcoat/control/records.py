@@ -28,7 +28,15 @@ __all__ = [
 
 
 def record_json(record: Any) -> str:
-    """The JSON of a trace record (or its dict), at most :data:`MAX_RECORD` bytes."""
+    """The JSON of a trace record (or its dict), at most :data:`MAX_RECORD` bytes (a
+    record's own line when it fits: made once, shared with the trace file)."""
+    if not isinstance(record, dict):
+        try:
+            line = record.json_line()
+        except (AttributeError, TypeError, ValueError):
+            line = None
+        if line is not None and len(line) <= MAX_RECORD:  # ASCII: characters are bytes
+            return line
     data = record if isinstance(record, dict) else record.to_dict()
     text = json.dumps(data, sort_keys=True, default=str)
     if len(text.encode("utf-8")) <= MAX_RECORD:
@@ -51,15 +59,18 @@ def record_json(record: Any) -> str:
 
 def fill_firing(msg: Any, record: Any, system: str, host: str) -> Any:
     """Fill an ``EventFiring`` from a trace record (or its dict); returns ``msg``."""
-    data = record if isinstance(record, dict) else record.to_dict()
+    if isinstance(record, dict):
+        event, owner = record.get("event", ""), record.get("owner", "")
+        t, ok = record.get("time", 0.0), record.get("ok", True)
+    else:  # a TraceRecord: no to_dict() when its JSON line is already made
+        event, owner, t, ok = record.event, record.owner, record.time, record.ok
     msg.system = system
     msg.host = host
-    msg.event = str(data.get("event", ""))[:256]
-    msg.owner = str(data.get("owner", ""))[:256]
-    t = data.get("time", 0.0)
+    msg.event = str(event)[:256]
+    msg.owner = str(owner)[:256]
     msg.time = float(t) if isinstance(t, int | float) and math.isfinite(t) else 0.0
-    msg.ok = bool(data.get("ok", True))
-    msg.record_json = record_json(data)
+    msg.ok = bool(ok)
+    msg.record_json = record_json(record)
     return msg
 
 
