@@ -143,7 +143,13 @@ class _Stop(BaseException):
 
 
 def _stop(_signum: int, _frame: Any) -> None:
+    _ignore_stops()  # once: a second signal must not interrupt the goodbye
     raise _Stop()
+
+
+def _ignore_stops() -> None:
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, signal.SIG_IGN)
 
 
 def _placeholder() -> Any:
@@ -159,8 +165,7 @@ def _placeholder() -> Any:
 
 def _end(node: Any) -> None:
     """A spare that was not used: its participant says goodbye."""
-    for sig in (signal.SIGTERM, signal.SIGINT):  # ending already
-        signal.signal(sig, signal.SIG_IGN)
+    _ignore_stops()  # ending already
     import rclpy
     from rclpy.utilities import get_default_context
 
@@ -202,6 +207,8 @@ def standby(argv: Sequence[str], run: Callable[..., int]) -> int:
         sock.sendall(_READY)
         raw = _read_go(sock, parent)
         go = _parse_go(raw) if raw is not None else None
+        if go is not None:  # until main() installs its handlers (no _Stop past the try)
+            _ignore_stops()
     except (_Stop, OSError):
         raw = go = None
     if go is None:
@@ -210,8 +217,6 @@ def standby(argv: Sequence[str], run: Callable[..., int]) -> int:
             print("sugarcoat-component: bad go message", file=sys.stderr)
             return 2
         return 0
-    for sig in (signal.SIGTERM, signal.SIGINT):  # until main() installs its handlers
-        signal.signal(sig, signal.SIG_IGN)
     sock.close()
     full, env = go
     if env != dict(os.environ):  # the same but for what the launcher adds (none today)

@@ -40,6 +40,9 @@ DYNAMIC_IMPORT_ALLOWED = {
     # component types by import path (moved from launch/description.py's resolve_class:
     # the same import of a module named by the system file or entry point, never eval)
     "sugarcoat/protocol/component_types.py",
+    # the warm spare pre-imports a fixed tuple of our own and ROS modules (WARM_MODULES);
+    # the component's own class is imported after go, by protocol/component_types
+    "sugarcoat/launch/spare.py",
 }
 
 _OS_EXEC = {"system", "popen", "execl", "execle", "execlp", "execlpe", "execv", "execve",
