@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -9,7 +12,7 @@ from sugarcoat.testing import children_of, pid_alive, proc_state, wait_until
 
 __all__ = [
     "wait_until", "pid_alive", "proc_state", "children_of", "read_records", "REPO",
-    "TEST_NODE", "spec",
+    "TEST_NODE", "spec", "children_import_tests",
 ]
 
 REPO = Path(__file__).resolve().parents[2]
@@ -37,3 +40,18 @@ def first(records: list[dict[str, Any]], name: str, cb: str, phase: str) -> floa
     return min((r["t"] for r in records
                 if r["name"] == name and r["cb"] == cb and r["phase"] == phase),
                default=float("inf"))
+
+
+@contextlib.contextmanager
+def children_import_tests() -> Iterator[None]:
+    """Component processes started meanwhile can import ``tests.*`` (PYTHONPATH gets the
+    repository first; restored after)."""
+    old = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = str(REPO) + (os.pathsep + old if old else "")
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop("PYTHONPATH", None)
+        else:
+            os.environ["PYTHONPATH"] = old

@@ -13,7 +13,7 @@ from sugarcoat.errors import ActivationTimeoutError, LaunchError
 from sugarcoat.launch.launcher import Launcher
 from sugarcoat.launch.policy import RestartPolicy
 from tests.launch.helpers import (
-    REPO,
+    children_import_tests,
     children_of,
     first,
     pid_alive,
@@ -27,13 +27,8 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 @pytest.fixture(scope="module", autouse=True)
 def _children_import_tests():
-    old = os.environ.get("PYTHONPATH")
-    os.environ["PYTHONPATH"] = str(REPO) + (os.pathsep + old if old else "")
-    yield
-    if old is None:
-        os.environ.pop("PYTHONPATH", None)
-    else:
-        os.environ["PYTHONPATH"] = old
+    with children_import_tests():
+        yield
 
 
 @pytest.fixture(scope="module")

@@ -17,20 +17,15 @@ import pytest
 from sugarcoat.launch.launcher import Launcher
 from sugarcoat.launch.policy import RestartPolicy
 from sugarcoat.launch.spare import MAX_GO_BYTES, SparePool
-from tests.launch.helpers import REPO, pid_alive, spec, wait_until
+from tests.launch.helpers import children_import_tests, pid_alive, spec, wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
 @pytest.fixture(autouse=True)
 def _children_import_tests():
-    old = os.environ.get("PYTHONPATH")
-    os.environ["PYTHONPATH"] = str(REPO) + (os.pathsep + old if old else "")
-    yield
-    if old is None:
-        os.environ.pop("PYTHONPATH", None)
-    else:
-        os.environ["PYTHONPATH"] = old
+    with children_import_tests():
+        yield
 
 
 @pytest.fixture
