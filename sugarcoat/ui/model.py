@@ -7,10 +7,16 @@ live parts (state, firings, commands) still work.
 
 from __future__ import annotations
 
-import functools
+import os
+import threading
 from typing import Any
 
 __all__ = ["describe_system"]
+
+#: good descriptions kept, by (path, mtime_ns, size): the oldest goes first past this many
+_CACHE_MAX = 32
+_cache: dict[tuple[str, int, int], dict[str, Any]] = {}
+_cache_lock = threading.Lock()
 
 
 def _components(model: Any) -> dict[str, Any]:
@@ -46,12 +52,34 @@ def _components(model: Any) -> dict[str, Any]:
     return out
 
 
-@functools.lru_cache(maxsize=32)
 def describe_system(path: str) -> dict[str, Any]:
     """``{graph: {dot, mermaid, svg}, components: {...}, topics: [...], error}`` of a file.
 
-    Never raises: a problem is in ``error`` (and the parts it spoiled are empty).
+    Never raises: a problem is in ``error`` (and the parts it spoiled are empty). A good
+    description is kept while the file's size and modification time stay the same; a
+    failed one is never kept (the file may appear, or become valid, later: a dashboard
+    started before the launcher wrote it, or on a host that mounts it late).
     """
+    try:
+        st = os.stat(path) if path else None
+    except OSError:
+        st = None
+    if st is not None:
+        key = (path, st.st_mtime_ns, st.st_size)
+        with _cache_lock:
+            hit = _cache.get(key)
+        if hit is not None:
+            return hit
+    out = _describe(path)
+    if st is not None and not out["error"]:
+        with _cache_lock:
+            if len(_cache) >= _CACHE_MAX:
+                _cache.pop(next(iter(_cache)))
+            _cache[key] = out
+    return out
+
+
+def _describe(path: str) -> dict[str, Any]:
     from sugarcoat.system.graph import GraphError, render_graph, to_dot, to_mermaid
     from sugarcoat.system.validate import validate_file
 
