@@ -17,15 +17,21 @@ __all__ = ["Observer", "StatusSample"]
 
 
 class StatusSample:
-    """One ComponentStatus as received (``t`` = monotonic arrival)."""
+    """One ComponentStatus as received: ``t`` = monotonic arrival here; ``stamp`` = when
+    the component's writer sent it (DDS source timestamp, wall clock s; None if unknown).
 
-    __slots__ = ("status", "msg", "lifecycle_state", "t")
+    Durations of what a component did are measured on ``stamp``: an arrival can be late
+    (this process busy) where the sending was not."""
 
-    def __init__(self, msg: Any) -> None:
+    __slots__ = ("status", "msg", "lifecycle_state", "t", "stamp")
+
+    def __init__(self, msg: Any, info: Any = None) -> None:
         self.status = int(msg.status)
         self.msg = str(msg.msg)
         self.lifecycle_state = int(msg.lifecycle_state)
         self.t = time.monotonic()
+        ns = info.get("source_timestamp") if isinstance(info, dict) else None
+        self.stamp = ns / 1e9 if ns else None
 
     def __repr__(self) -> str:
         return f"<status {self.status} lc {self.lifecycle_state} {self.msg!r}>"
@@ -57,7 +63,8 @@ class Observer:
         for comp in components:
             self.node.create_subscription(
                 ComponentStatus, f"/{comp}/status",
-                lambda m, c=comp: self._append(self.status[c], StatusSample(m)), qos)
+                lambda m, info, c=comp: self._append(self.status[c], StatusSample(m, info)),
+                qos)
         self.node.create_subscription(Log, "/rosout",
                                       lambda m: self._append(self.rosout, m.msg), qos)
         for topic, type_name in (topics or {}).items():

@@ -175,16 +175,24 @@ def test_a_system_file_restart_waits_and_a_long_wait_does_not_delay_shutdown(
 
     with observed_run(Observer(COMPONENTS, name=f"hostile_filewait_observer_{mode}"),
                       lambda: SystemRun(SYSTEMS / "hostile.yaml", mode, COMPONENTS)) as (run, obs):
+        # "ready" is the launcher's word: the observer hears a new process only once DDS
+        # discovery matched them, which can be after the restart below has begun; without
+        # its ACTIVE beats first, the deactivation's status could be missed and the gap
+        # measured from a later INACTIVE beat
+        obs.wait_for(lambda: sum(s.lifecycle_state == 3 for s in obs.status["stepper"]) >= 2,
+                     15.0, "stepper ACTIVE heartbeats")
         t0 = time.monotonic()
         obs.publish("/hostile/big", "std_msgs/msg/String", String(data="restart-wait"),
                     subscribers=2)
         obs.wait_for(lambda: any(s.lifecycle_state == INACTIVE for s in obs.status["stepper"]
                                  if s.t >= t0), 15.0, "stepper INACTIVE")
-        t_off = min(s.t for s in obs.statuses("stepper", t0) if s.lifecycle_state == INACTIVE)
+        off = next(s for s in obs.statuses("stepper", t0) if s.lifecycle_state == INACTIVE)
         obs.wait_for(lambda: any(s.lifecycle_state == 3 for s in obs.status["stepper"]
-                                 if s.t > t_off), 15.0, "stepper ACTIVE again")
-        t_on = min(s.t for s in obs.statuses("stepper", t_off) if s.lifecycle_state == 3)
-        assert t_on - t_off >= 1.8, t_on - t_off
+                                 if s.t > off.t), 15.0, "stepper ACTIVE again")
+        on = next(s for s in obs.statuses("stepper", off.t) if s.lifecycle_state == 3)
+        # on the stepper's own send times: an arrival here may be late, the sending not
+        assert off.stamp is not None and on.stamp is not None, (off, on)
+        assert on.stamp - off.stamp >= 1.8, (on.stamp - off.stamp, on.t - off.t)
         t1 = time.monotonic()
         obs.publish("/hostile/big", "std_msgs/msg/String", String(data="restart-long"))
         obs.wait_for(lambda: any(s.lifecycle_state == INACTIVE for s in obs.status["stepper"]
