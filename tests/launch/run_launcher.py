@@ -30,6 +30,7 @@ def main() -> int:
     import signal
 
     faulthandler.register(signal.SIGUSR1, all_threads=True)
+    faulthandler.enable(all_threads=True)  # a crash (SIGSEGV...) prints every thread's stack
     import logging
 
     logging.basicConfig(level=logging.INFO, format="%(relativeCreated)d %(name)s %(message)s")

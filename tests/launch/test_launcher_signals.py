@@ -98,9 +98,9 @@ def test_second_sigint_escalates(run, tmp_path):
         rec.read_text() if rec.exists() else ""), 10.0)
     t0 = time.monotonic()
     r.proc.send_signal(signal.SIGINT)
-    code, out, _ = r.finish(timeout=10.0)
+    code, out, err = r.finish(timeout=10.0)
     assert time.monotonic() - t0 < 5.0
-    assert code == 0
+    assert code == 0, (code, err[-6000:])
     assert json.loads(out.strip().splitlines()[-1])["reason"] == "escalated"
     assert not [p for p in r.children if pid_alive(p)]
 
