@@ -79,6 +79,16 @@ class ImageSource(BaseComponent):
         self._img.header.stamp.sec, self._img.header.stamp.nanosec = divmod(t, 1_000_000_000)
         self.publishers_dict[self.outputs[0].name].publish(self._img)
 
+    def custom_on_deactivate(self) -> None:
+        local = self.publishers_dict[self.outputs[0].name].local
+        if self.config.out_file and local is not None:  # how its publishes went
+            import json
+
+            counts = {k: getattr(local, k) for k in ("in_process", "shared_memory", "via_dds")
+                      if hasattr(local, k)}
+            with open(self.config.out_file, "w", encoding="utf-8") as fh:
+                json.dump(counts, fh)
+
 
 class ImageSink(IdleComponent):
     """P7: records publish → callback latency (ms, from the header stamp) of ``inputs[0]``
@@ -100,5 +110,10 @@ class ImageSink(IdleComponent):
         if self.config.out_file:
             import json
 
+            from sugarcoat.io.shm_delivery import registered
+
+            shm = registered(self.subscription(self.inputs[0].name))
+            counts = {k: getattr(shm, k) for k in ("delivered", "dropped", "overrun",
+                                                    "refused")} if shm is not None else {}
             with open(self.config.out_file, "w", encoding="utf-8") as fh:
-                json.dump(self.latencies, fh)
+                json.dump({"latencies": self.latencies, "shm": counts}, fh)

@@ -4,8 +4,12 @@ Latency from publish to the subscriber's callback (p50/p99, ms; wall clock: same
 CPU (% of one core, both processes together), for, in the same run:
 
 - **ours**: two component processes started by a Launcher (processes mode, the transport
-  of ``sugarcoat.launch.transport``), ``bench._components.ImageSource`` → ``ImageSink``;
-- **ours, middleware defaults**: the same with ``Launcher(transport="default")``;
+  of ``sugarcoat.launch.transport``, shared-memory delivery of ``sugarcoat.io.shm_delivery``),
+  ``bench._components.ImageSource`` → ``ImageSink``; the source's counters say how its
+  publishes went (the run is wrong when none went through shared memory);
+- **ours, through DDS**: the same with ``shm_delivery=False`` (``launch.shm_delivery:
+  false``: through the participants, on our transport profile);
+- **ours, middleware defaults**: ``Launcher(transport="default", shm_delivery=False)``;
 - **ours, threads mode**: both components in one process (reported, item "threads"), with
   in-process delivery (``launch.intra_process: true``, the default: the subscriber gets
   the message object, no serialization) and without it (``false``: through the one
@@ -60,22 +64,24 @@ def _summary(lat: list[float], cpu: float | None, warm: int) -> dict[str, Any]:
 
 
 def ours(seconds: float, mode: str, transport: str, tmp: str, intra_process: bool = True,
-         counts: dict[str, int] | None = None) -> tuple[list[float], float]:
+         counts: dict[str, int] | None = None, shm: bool = True) -> tuple[list[float], float]:
     """Latencies (ms) and CPU (% of a core) of ImageSource → ImageSink under a Launcher;
-    threads mode fills ``counts`` with the source's in-process / DDS publishes."""
+    ``counts`` gets how the source's publishes went (``in_process`` / ``shared_memory`` /
+    ``via_dds``) and, with shared-memory delivery, the sink's counters (``sink_*``)."""
     from sugarcoat.launch import Launcher
     from sugarcoat.launch.description import ComponentSpec
 
-    out = os.path.join(tmp, f"ours-{mode}-{transport}-{intra_process}.json")
+    out = os.path.join(tmp, f"ours-{mode}-{transport}-{intra_process}-{shm}.json")
+    src_out = out[:-5] + "-source.json"
     topic = {"name": "p7/image", "msg_type": "Image"}
     specs = [
         ComponentSpec(name="p7_source", component_type="bench._components:ImageSource",
-                      outputs=[topic], config={"loop_rate": 30.0}),
+                      outputs=[topic], config={"loop_rate": 30.0, "out_file": src_out}),
         ComponentSpec(name="p7_sink", component_type="bench._components:ImageSink",
                       inputs=[topic], config={"out_file": out}),
     ]
     la = Launcher(activation_timeout=60.0, name=f"p7_{mode}", transport=transport,
-                  intra_process=intra_process)
+                  intra_process=intra_process, shm_delivery=shm)
     la.add_pkg(specs, multiprocessing=mode == "processes")
     la.start()
     try:
@@ -83,14 +89,14 @@ def ours(seconds: float, mode: str, transport: str, tmp: str, intra_process: boo
         c0, t0 = _cpu_seconds(pids), time.monotonic()
         time.sleep(seconds)
         cpu = 100.0 * (_cpu_seconds(pids) - c0) / (time.monotonic() - t0)
-        nodes = getattr(la.backend, "nodes", {})
-        if counts is not None and "p7_source" in nodes:
-            local = nodes["p7_source"].publishers_dict[topic["name"]].local
-            if local is not None:  # None: in-process delivery off, every publish via DDS
-                counts.update(in_process=local.in_process, via_dds=local.via_dds)
     finally:
         la.stop()
-    return json.loads(Path(out).read_text()), cpu
+    got = json.loads(Path(out).read_text())
+    if counts is not None:
+        if os.path.exists(src_out):  # absent: no wrapper, every publish went to DDS
+            counts.update(json.loads(Path(src_out).read_text()))
+        counts.update({f"sink_{k}": v for k, v in got["shm"].items()})
+    return got["latencies"], cpu
 
 
 _RAW_PUB = r"""
@@ -234,14 +240,19 @@ def main(argv: list[str] | None = None) -> int:
         p for p in (repo, os.environ.get("PYTHONPATH", "")) if p)
     notes: list[str] = []
     res: dict[str, dict[str, Any]] = {}
-    counts: dict[str, dict[str, int]] = {"ours_threads": {}, "ours_threads_dds": {}}
+    counts: dict[str, dict[str, int]] = {k: {} for k in (
+        "ours", "ours_dds", "ours_default_transport", "ours_threads", "ours_threads_dds")}
     tmp = tempfile.mkdtemp(prefix="sugar-p7-")
     try:
         for key, fn in (
             ("dora", lambda: dora(seconds, tmp)),
-            ("ours", lambda: ours(seconds, "processes", "auto", tmp)),
+            ("ours", lambda: ours(seconds, "processes", "auto", tmp, counts=counts["ours"])),
             ("raw_rclpy", lambda: raw(seconds, plain)),
-            ("ours_default_transport", lambda: ours(seconds, "processes", "default", tmp)),
+            ("ours_dds", lambda: ours(seconds, "processes", "auto", tmp, shm=False,
+                                      counts=counts["ours_dds"])),
+            ("ours_default_transport", lambda: ours(seconds, "processes", "default", tmp,
+                                                    shm=False,
+                                                    counts=counts["ours_default_transport"])),
             ("ours_threads", lambda: ours(seconds, "threads", "auto", tmp, True,
                                           counts["ours_threads"])),
             ("ours_threads_dds", lambda: ours(seconds, "threads", "auto", tmp, False,
@@ -258,11 +269,15 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     for key, r in res.items():
-        how = (f", publishes in-process {r['in_process']} / DDS {r['via_dds']}"
-               if "in_process" in r else "")
+        how = "".join(f", {label} {r[k]}" for k, label in (
+            ("in_process", "publishes in-process"), ("shared_memory", "through shared memory"),
+            ("via_dds", "to DDS"), ("sink_overrun", "lost (slot rewritten)")) if k in r)
         notes.append(f"{key}: p50 {r['p50']:.2f} ms, p99 {r['p99']:.2f} ms, n={r['n']}, "
                      f"CPU {r['cpu_pct']:.1f} % of a core{how}")
     ok = all(r["n"] >= (seconds * 30 - warm) * 0.8 for r in res.values()) and "ours" in res
+    if "ours" in res and not res["ours"].get("shared_memory"):
+        ok = False
+        notes.append("ours: no publish went through shared memory")
     base = res.get("dora")
     ratio = res["ours"]["p50"] / base["p50"] if base and "ours" in res else float("nan")
     res_o = res.get("ours", {"p50": float("nan"), "p99": float("nan"), "n": 0})

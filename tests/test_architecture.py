@@ -27,6 +27,7 @@ PURE_MODULES = [
     "sugarcoat.io.topic",
     "sugarcoat.io.qos",
     "sugarcoat.io.intra_process",
+    "sugarcoat.io.shm_delivery",
     "sugarcoat.core.condition",
     "sugarcoat.system",
     "sugarcoat.system.validate",

@@ -221,6 +221,10 @@ class BaseComponent(DeferredNode, ComponentHelpers, TopicProcessors, LifecycleAc
         """Input callbacks by topic name (filled on configure)."""
         return self._wiring.callbacks
 
+    def subscription(self, topic_name: str) -> Any:
+        """The rclpy subscription of an input (None before configure or if unknown)."""
+        return self._wiring.subscription(topic_name)
+
     @property
     def publishers_dict(self) -> dict[str, Any]:
         """Output publishers by topic name (filled on configure)."""

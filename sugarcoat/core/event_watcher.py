@@ -453,9 +453,11 @@ class EventWatcher:
             subs, self._subs = list(self._subs.values()), {}
             pool, self._pool = self._pool, None
             scheduler, self._scheduler = self._scheduler, None
+        from sugarcoat.io.intra_process import unsubscribe
+
         for sub in subs:
             try:
-                self.node.destroy_subscription(sub)
+                unsubscribe(self.node, sub)  # its in-process / shared-memory registration too
             except Exception:  # noqa: S110 - node already destroyed
                 pass
         if scheduler is not None:

@@ -83,6 +83,15 @@ class IOWiring:
 
         unsubscribe(self._node, sub)
 
+    def subscription(self, topic_name: str) -> Any:
+        """The rclpy subscription of an input topic, or None."""
+        return self._subs.get(topic_name)
+
+    def _unadvertise(self, pub: Any) -> None:
+        from sugarcoat.io.intra_process import unadvertise
+
+        unadvertise(self._node, pub)
+
     def _advertise(self, topic: Any) -> None:
         from sugarcoat.io.intra_process import local_publisher
         from sugarcoat.io.publisher import Publisher
@@ -109,7 +118,7 @@ class IOWiring:
         for sub in self._subs.values():
             self._unsubscribe(sub)
         for pub in self._ros_pubs.values():
-            self._node.destroy_publisher(pub)
+            self._unadvertise(pub)
         self._subs.clear()
         self._ros_pubs.clear()
         self.callbacks.clear()
@@ -160,7 +169,7 @@ class IOWiring:
                        self._unsubscribe, self._subscribe)
         else:
             self._swap(topics, idx, old, new, self.publishers, self._ros_pubs,
-                       self._node.destroy_publisher, self._advertise)
+                       self._unadvertise, self._advertise)
         return new
 
     def _swap(self, topics: list[Any], idx: int, old: Any, new: Any, wrappers: dict[str, Any],

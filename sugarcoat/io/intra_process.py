@@ -59,7 +59,8 @@ from typing import Any
 from sugarcoat.logs import log_at
 
 __all__ = ["IntraProcess", "LocalPublisher", "LocalSubscription", "enable", "is_enabled",
-           "SWITCH_WAIT_S", "local_publisher", "registry_of", "subscribe", "unsubscribe"]
+           "SWITCH_WAIT_S", "local_publisher", "registry_of", "subscribe", "unadvertise",
+           "unsubscribe"]
 
 #: at a switch from in-process delivery back to DDS, the longest the publisher waits for
 #: the local subscribers to take what was queued for them (so that the DDS message does
@@ -382,21 +383,42 @@ class LocalPublisher:
         return False
 
 
-def local_publisher(node: Any, publisher: Any) -> LocalPublisher | None:
+def local_publisher(node: Any, publisher: Any) -> Any:
     """A :class:`LocalPublisher` for ``publisher`` (made on ``node``) when in-process
-    delivery is on for the node's context, else None."""
+    delivery is on for the node's context; else a
+    :class:`~sugarcoat.io.shm_delivery.ShmPublisher` when this process takes part in
+    shared-memory delivery and the topic can use it; else None."""
     reg = registry_of(getattr(node, "context", None))
-    return None if reg is None else LocalPublisher(reg, publisher)
+    if reg is not None:
+        return LocalPublisher(reg, publisher)
+    from sugarcoat.io.shm_delivery import shm_publisher
+
+    return shm_publisher(node, publisher)
+
+
+def unadvertise(node: Any, publisher: Any) -> None:
+    """Destroy a publisher made for :func:`local_publisher` (its shared-memory segment,
+    if any, first)."""
+    from sugarcoat.io.shm_delivery import close_publisher
+
+    close_publisher(publisher)
+    node.destroy_publisher(publisher)
 
 
 def subscribe(node: Any, msg_type: Any, topic: str, callback: Callable[[Any], Any], qos: Any,
               callback_group: Any = None) -> Any:
     """``node.create_subscription(...)``, registered for in-process delivery when it is on
-    for the node's context (and the QoS is plain). Returns the rclpy subscription."""
+    for the node's context (and the QoS is plain), else for shared-memory delivery when
+    this process takes part in it (:mod:`sugarcoat.io.shm_delivery`). Returns the rclpy
+    subscription."""
     reg = registry_of(getattr(node, "context", None))
     if reg is None:
-        return node.create_subscription(msg_type, topic, callback, qos,
-                                        callback_group=callback_group)
+        sub = node.create_subscription(msg_type, topic, callback, qos,
+                                       callback_group=callback_group)
+        from sugarcoat.io import shm_delivery
+
+        shm_delivery.subscribe(node, sub, callback)
+        return sub
     local = LocalSubscription(node, callback)
     sub = node.create_subscription(msg_type, topic, callback, qos,
                                    callback_group=callback_group)
@@ -410,4 +432,7 @@ def unsubscribe(node: Any, subscription: Any) -> None:
     reg = registry_of(getattr(node, "context", None))
     if reg is not None:
         reg.unregister(subscription)
+    from sugarcoat.io import shm_delivery
+
+    shm_delivery.unsubscribe(subscription)
     node.destroy_subscription(subscription)

@@ -77,6 +77,9 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
             instead of serializing it through DDS when no subscriber outside the process
             is matched (:mod:`sugarcoat.io.intra_process`; default True). No effect in
             processes mode (one component per process).
+        shm_delivery: processes mode: component processes hand each other messages with
+            byte arrays (Image, PointCloud2...) through shared memory when no subscriber
+            outside them is matched (:mod:`sugarcoat.io.shm_delivery`; default True).
         discovery_wait: seconds (from the creation of its ROS context) during which the
             graph is watched for nodes with its components' names before the first
             transition (default ``$SUGARCOAT_DISCOVERY_WAIT`` or 1 s; see
@@ -102,6 +105,7 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
         discovery_wait: float | None = None,
         spare: bool | int = True,
         intra_process: bool = True,
+        shm_delivery: bool = True,
     ) -> None:
         if activation_timeout is None:  # upstream's default: ours
             activation_timeout = 10.0
@@ -137,6 +141,10 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
             raise LaunchError("intra_process must be true or false", expected="bool",
                               got=intra_process, path="launch.intra_process")
         self.intra_process = intra_process
+        if not isinstance(shm_delivery, bool):
+            raise LaunchError("shm_delivery must be true or false", expected="bool",
+                              got=shm_delivery, path="launch.shm_delivery")
+        self.shm_delivery = shm_delivery
         self._suffix = f"{os.getpid()}_{next(_instances)}"
         self._components: list[Any] = []
         self._depends_on: dict[str, list[str]] = {}
@@ -257,6 +265,7 @@ class Launcher(PackageDeclaration, ControlServing, NodeGuarding, GiveupActions,
                 node_name=f"{self.name}_launcher_{self._suffix}",
                 transport=self.transport,
                 spare=self.spare,
+                shm_delivery=self.shm_delivery,
             )
             backend.giveup_handlers.append(self._run_giveup)
             return backend

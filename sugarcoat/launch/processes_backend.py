@@ -60,6 +60,8 @@ class ProcessesBackend:
             middleware's defaults): :mod:`sugarcoat.launch.transport`.
         spare: warm spare processes kept for restarts (0: none; none either with the
             restart policy ``never``).
+        shm_delivery: give the children a shared-memory delivery directory
+            (:mod:`sugarcoat.io.shm_delivery`), removed on close.
     """
 
     mode = "processes"
@@ -73,6 +75,7 @@ class ProcessesBackend:
         node_name: str = "sugarcoat_launcher",
         transport: str = "auto",
         spare: int = 1,
+        shm_delivery: bool = True,
     ) -> None:
         import rclpy
         from rclpy.context import Context
@@ -81,6 +84,10 @@ class ProcessesBackend:
 
         self.transport = TransportProfile(transport, large=has_large_topics(specs),
                                           children=len(specs))
+        from sugarcoat.io.shm_delivery import make_directory
+
+        #: the children's shared-memory delivery directory (None: off)
+        self.shm_dir = make_directory() if shm_delivery else None
         self.specs = {s.name: s for s in specs}
         self.activation_timeout = activation_timeout
         self.context = Context()
@@ -112,8 +119,7 @@ class ProcessesBackend:
             on_exit=self._on_exit,
             on_giveup=self._on_giveup,
             confirm_hang=self._confirm_hang,
-            env=lambda _name: self.transport.environment(
-                participant_id=self.transport.next_participant_id()),
+            env=lambda _name: self._child_environment(),
             autostart=lambda name: "inactive",  # activate stays the launcher's call
             spares=int(spare) if policy.policy != "never" else 0,
         )
@@ -121,6 +127,15 @@ class ProcessesBackend:
             self.supervisor.add(spec)
         # only the processes started here are believed (their pid is in ComponentStatus)
         self.driver.owner_pid = lambda name: self.supervisor.pids().get(name)
+
+    def _child_environment(self) -> dict[str, str]:
+        from sugarcoat.io.shm_delivery import ENV
+
+        env = self.transport.environment(participant_id=self.transport.next_participant_id())
+        env.pop(ENV, None)  # a directory of an outer launcher is not ours
+        if self.shm_dir is not None:
+            env[ENV] = self.shm_dir
+        return env
 
     def add_node(self, node: Any) -> None:
         """Spin an extra node (the Monitor) in the launcher.
@@ -335,6 +350,9 @@ class ProcessesBackend:
             self.supervisor.kill_all()
         self.supervisor.close()
         self.transport.close()
+        from sugarcoat.io.shm_delivery import remove_directory
+
+        remove_directory(self.shm_dir)
         self.driver.close()
         joined = self.pool.stop(timeout=2.0)
         if joined:

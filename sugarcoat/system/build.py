@@ -458,6 +458,7 @@ def build_launcher(model: SystemFile, *, mode: str | None = None,
         "transport": model.launch.transport,
         "spare": model.launch.spare,
         "intra_process": model.launch.intra_process,
+        "shm_delivery": model.launch.shm_delivery,
     }
     if host is not None:
         from sugarcoat.launch.hosts import HostShare

@@ -159,6 +159,11 @@ class LaunchSpec:
                                 "(no serialization) when no subscriber outside the process "
                                 "is matched; false: always through DDS", default=True,
                                 schema={"type": "boolean"})
+    shm_delivery: bool = field("processes mode: messages with byte arrays (Image, "
+                               "PointCloud2...) go from component process to component "
+                               "process through shared memory when no subscriber outside "
+                               "the launcher's processes is matched; false: always through "
+                               "DDS", default=True, schema={"type": "boolean"})
     loc: Loc | None = _loc()
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from sugarcoat.system.conditions import Compare
 from sugarcoat.system.model import SystemFile
 from sugarcoat.system.validate import validate_text
@@ -65,22 +67,24 @@ def test_locations_do_not_affect_equality() -> None:
     assert [t.name for t in shifted.all_topics()] == ["/battery_level", "/extra"]
 
 
-def test_launch_intra_process_default_true_false_and_a_located_error() -> None:
-    assert _model().launch.intra_process is True
-    off = validate_text(TEXT.replace("name: m\n", "name: m\nlaunch: {intra_process: false}\n"),
+@pytest.mark.parametrize("key", ["intra_process", "shm_delivery"])
+def test_launch_delivery_switches_default_true_false_and_a_located_error(key: str) -> None:
+    assert getattr(_model().launch, key) is True
+    off = validate_text(TEXT.replace("name: m\n", f"name: m\nlaunch: {{{key}: false}}\n"),
                         "m.yaml", registry=fake_registry())
     assert off.errors == [] and off.model is not None
-    assert off.model.launch.intra_process is False
-    bad = validate_text(TEXT.replace("name: m\n", "name: m\nlaunch:\n  intra_process: \"true\"\n"),
+    assert getattr(off.model.launch, key) is False
+    bad = validate_text(TEXT.replace("name: m\n", f"name: m\nlaunch:\n  {key}: \"true\"\n"),
                         "m.yaml", registry=fake_registry())
     (err,) = bad.errors
-    assert (err.path, err.line, err.stage) == ("launch.intra_process", 4, "schema"), err
+    assert (err.path, err.line, err.stage) == (f"launch.{key}", 4, "schema"), err
 
 
-def test_build_launcher_passes_intra_process() -> None:
+@pytest.mark.parametrize("key", ["intra_process", "shm_delivery"])
+def test_build_launcher_passes_the_delivery_switches(key: str) -> None:
     from sugarcoat.system.build import build_launcher
 
-    off = validate_text(TEXT.replace("name: m\n", "name: m\nlaunch: {intra_process: false}\n"),
+    off = validate_text(TEXT.replace("name: m\n", f"name: m\nlaunch: {{{key}: false}}\n"),
                         "m.yaml")
     assert off.model is not None, [d.to_text() for d in off.diagnostics]
-    assert build_launcher(off.model, mode="threads").launcher.intra_process is False
+    assert getattr(build_launcher(off.model, mode="threads").launcher, key) is False

@@ -1,0 +1,265 @@
+"""The publishing side of shared-memory delivery: :class:`ShmPublisher`."""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import errno
+import json
+import mmap
+import os
+import socket
+import threading
+import time
+from array import array
+from collections import Counter
+from typing import Any
+
+from sugarcoat.io.intra_process import _plain
+from sugarcoat.io.shm_delivery.layout import (
+    ARRAY_LEN,
+    MAGIC,
+    MAX_MESSAGE,
+    NOTICE,
+    RECHECK_S,
+    SEGMENT,
+    SEQ,
+    SLOT_HEADER,
+    SLOTS,
+    SOCKET,
+    STAMP,
+    SWITCHED,
+    VERSION,
+    alive,
+    large_fields,
+    next_id,
+    topic_directory,
+)
+
+__all__ = ["ShmPublisher"]
+
+
+class ShmPublisher:
+    """Publishes through an rclpy publisher, through shared memory when only registered
+    subscriptions of the Launcher's processes listen.
+
+    Args:
+        node: the publisher's node (its graph view is read).
+        publisher: the rclpy publisher.
+        root: the Launcher's directory (:func:`directory`).
+    """
+
+    def __init__(self, node: Any, publisher: Any, root: str) -> None:
+        from rclpy.qos import DurabilityPolicy
+
+        self.node = node
+        self.publisher = publisher
+        self.topic = publisher.topic_name
+        self.msg_type = publisher.msg_type
+        self.fields = large_fields(self.msg_type)
+        qos = publisher.qos_profile
+        self._qos = qos
+        #: False: always DDS (a type without byte arrays, transient_local, lifespan...)
+        self.eligible = bool(self.fields) and (
+            _plain(qos) and qos.durability == DurabilityPolicy.VOLATILE
+            and qos.lifespan.nanoseconds == 0)
+        self.dir = topic_directory(root, self.topic, self.msg_type)
+        skip = {slot for slot, _ in self.fields} | {"_check_fields", "_header"}
+        #: the header is kept apart: its stamp travels in the notice, so the head of a
+        #: stream of messages that differ in stamp and arrays only is serialized once
+        self._header = self.msg_type.get_fields_and_field_types().get("header") \
+            == "std_msgs/Header" if self.fields else False
+        self._rest = tuple(s for s in getattr(self.msg_type, "__slots__", ())
+                           if s not in skip and (s != "_header" or not self._header))
+        self._head_key: Any = None
+        self._head_bytes = b""
+        self._switched = True
+        self._id = next_id()
+        self._sock: socket.socket | None = None
+        self._key: tuple[int, int] | None = None
+        self._at = 0.0
+        self._targets: tuple[str, ...] = ()
+        self._seg: tuple[str, mmap.mmap, int] | None = None  # name, map, slot capacity
+        self._gen = 0
+        self._n = 0
+        self._lock = threading.Lock()
+        self._empty = {tc: array(tc) for _, tc in self.fields}
+        #: publishes sent through shared memory / to DDS; notices a full socket refused
+        self.shared_memory = 0
+        self.via_dds = 0
+        self.refused = 0
+
+    # -- who listens ---------------------------------------------------------------
+    def _scan(self) -> list[tuple[str, tuple[str, str]]]:
+        """The live registered subscriptions: (socket path, (namespace, node name)); the
+        files of dead processes are removed."""
+        out = []
+        try:
+            names = os.listdir(self.dir)
+        except OSError:
+            return out
+        for name in names:
+            m = SOCKET.match(name) or SEGMENT.match(name)
+            if m is None:
+                continue
+            if not alive(int(m.group(1))):
+                with contextlib.suppress(OSError):
+                    os.unlink(os.path.join(self.dir, name))
+                continue
+            if not name.endswith(".sock"):
+                continue
+            path = os.path.join(self.dir, name)
+            try:
+                with open(path[:-5] + ".who", encoding="utf-8") as fh:
+                    who = json.loads(fh.read(4096))
+                out.append((path, (str(who["namespace"]), str(who["name"]))))
+            except (OSError, ValueError, KeyError, TypeError):
+                continue
+        return out
+
+    def targets(self) -> tuple[str, ...]:
+        """The subscriber sockets to send to, or ``()``: DDS."""
+        count = self.publisher.get_subscription_count()
+        if count == 0:
+            return ()
+        try:
+            mtime = os.stat(self.dir).st_mtime_ns
+        except OSError:
+            return ()
+        key, now = (count, mtime), time.monotonic()
+        if key == self._key and now - self._at < RECHECK_S:
+            return self._targets
+        self._key, self._at, self._targets = key, now, ()
+        subs = self._scan()
+        if len(subs) != count:
+            return ()
+        try:
+            graph = Counter((i.node_namespace, i.node_name)
+                            for i in self.node.get_subscriptions_info_by_topic(self.topic))
+        except Exception:  # noqa: BLE001 - a node being destroyed
+            return ()
+        if graph != Counter(who for _, who in subs):
+            return ()
+        self._targets = tuple(path for path, _ in subs)
+        return self._targets
+
+    # -- the segment ---------------------------------------------------------------
+    def _segment(self, total: int) -> tuple[str, mmap.mmap, int]:
+        seg = self._seg
+        if seg is not None and seg[2] >= total:
+            return seg
+        cap = max(64 * 1024, (total + total // 4 + 4095) // 4096 * 4096)
+        self._gen += 1
+        name = f"p-{os.getpid()}-{self._id}-{self._gen}.shm"
+        path = os.path.join(self.dir, name)
+        size = SLOTS * (SLOT_HEADER + cap)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o600)
+        try:
+            os.ftruncate(fd, size)
+            mm = mmap.mmap(fd, size)
+        finally:
+            os.close(fd)
+        self._drop_segment()
+        self._seg = (name, mm, cap)
+        return self._seg
+
+    def _drop_segment(self) -> None:
+        if self._seg is not None:
+            name, mm, _ = self._seg
+            self._seg = None
+            with contextlib.suppress(OSError):
+                os.unlink(os.path.join(self.dir, name))
+            with contextlib.suppress(BufferError):
+                mm.close()
+
+    def _head(self, msg: Any) -> bytes:
+        """The CDR of ``msg`` without its byte arrays (and with a zero header stamp): a
+        shallow copy is serialized, the caller's message is not touched. The last one is
+        kept while the other fields compare equal (a snapshot of them: a field changed in
+        place is seen)."""
+        key = tuple(getattr(msg, s) for s in self._rest)
+        if self._header:
+            key += (msg.header.frame_id,)
+        if key == self._head_key:
+            return self._head_bytes
+        from rclpy.serialization import serialize_message
+
+        cls = type(msg)
+        bare = cls.__new__(cls)
+        for slot in cls.__slots__:
+            setattr(bare, slot, getattr(msg, slot))
+        for slot, tc in self.fields:
+            setattr(bare, slot, self._empty[tc])
+        if self._header:
+            bare.header = type(msg.header)(frame_id=msg.header.frame_id)
+        self._head_bytes = serialize_message(bare)
+        self._head_key = copy.deepcopy(key)
+        return self._head_bytes
+
+    def _send(self, msg: Any, targets: tuple[str, ...]) -> bool:
+        head = self._head(msg)
+        arrays = [memoryview(getattr(msg, slot)).cast("B") for slot, _ in self.fields]
+        total = len(head) + sum(a.nbytes for a in arrays)
+        if total > MAX_MESSAGE:
+            return False
+        name, mm, cap = self._segment(total)
+        slot = self._n % SLOTS
+        seq = 2 * self._n + 2
+        self._n += 1
+        base = slot * (SLOT_HEADER + cap)
+        SEQ.pack_into(mm, base, seq - 1)  # odd: being written
+        pos = base + SLOT_HEADER
+        mm[pos:pos + len(head)] = head
+        pos += len(head)
+        lengths = b""
+        for a in arrays:
+            mm[pos:pos + a.nbytes] = a
+            pos += a.nbytes
+            lengths += ARRAY_LEN.pack(a.nbytes)
+        SEQ.pack_into(mm, base, seq)
+        flags, sec, nsec = SWITCHED if self._switched else 0, 0, 0
+        if self._header:
+            flags |= STAMP
+            sec, nsec = msg.header.stamp.sec, msg.header.stamp.nanosec
+        notice = NOTICE.pack(MAGIC, VERSION, len(arrays), flags, slot, seq, len(head),
+                              total, sec, nsec, name.encode()) + lengths
+        self._switched = False
+        if self._sock is None:
+            self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+            self._sock.setblocking(False)
+        for path in targets:
+            try:
+                self._sock.sendto(notice, path)
+            except (BlockingIOError, InterruptedError):
+                self.refused += 1  # the subscriber's buffer is full: it lost this one
+            except OSError as exc:
+                if exc.errno in (errno.ECONNREFUSED, errno.ENOENT):
+                    with contextlib.suppress(OSError):  # a subscriber gone without goodbye
+                        os.unlink(path)
+                    self._key = None
+                else:
+                    self.refused += 1
+        return True
+
+    def publish(self, msg: Any, owned: bool = False) -> bool:
+        """Publish ``msg``; True when it went through shared memory (``owned`` is accepted
+        for :class:`~sugarcoat.io.intra_process.LocalPublisher`'s interface: the message
+        is copied into the segment either way)."""
+        if self.eligible:
+            with self._lock:
+                targets = self.targets()
+                if targets and self._send(msg, targets):
+                    self.shared_memory += 1
+                    return True
+        self.publisher.publish(msg)
+        self.via_dds += 1
+        self._switched = True
+        return False
+
+    def close(self) -> None:
+        """Remove the segment and close the socket."""
+        with self._lock:
+            self._drop_segment()
+            if self._sock is not None:
+                self._sock.close()
+                self._sock = None
