@@ -114,11 +114,21 @@ def test_p7_reduced_images_reach_the_sink():
         os.environ["PYTHONPATH"] = str(Path.cwd())
         from bench.p7_large_messages import dora, ours
         tmp = tempfile.mkdtemp()
-        lat, cpu = ours(5.0, "processes", "auto", tmp)
+        counts = {}
+        lat, cpu = ours(5.0, "processes", "auto", tmp, counts=counts)
+        mine = f"sugarcoat-{os.getuid()}-{os.getpid()}-"
+        left = [n for n in os.listdir("/dev/shm") if n.startswith(mine)]
         d = dora(2.0, tmp)
-        print(json.dumps({"ours": len(lat), "dora": None if d is None else len(d[0])}))
+        print(json.dumps({"ours": len(lat), "dora": None if d is None else len(d[0]),
+                          "counts": counts, "left": left}))
     """, timeout=120)
     assert r["ours"] >= 10  # 30 Hz for 5 s from start(), minus discovery (up to ~3 s)
+    c = r["counts"]  # the sink got through shared memory what the source sent that way
+    # (each writes its counters when it is deactivated: the sink may go first, a message
+    # or two earlier)
+    assert c["shared_memory"] >= 10 and 0 <= c["shared_memory"] - c["sink_delivered"] <= 3, c
+    assert c["sink_overrun"] == 0 and c["sink_refused"] == 0, c
+    assert r["left"] == []  # the launcher removed its shared-memory directory
     assert r["dora"] is None or r["dora"] >= 10
 
 

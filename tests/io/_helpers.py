@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
 
-__all__ = ["assert_same", "wait_for"]
+__all__ = ["Spinner", "assert_same", "wait_for"]
 
 
 def wait_for(
@@ -65,3 +66,40 @@ def assert_same(got: Any, expected: Any, path: str = "value") -> None:
     else:
         assert got == expected, f"{path}: {got!r} != {expected!r}"
         assert type(got) is type(expected), f"{path}: type {type(got)} != {type(expected)}"
+
+
+class Spinner:
+    """One EventsExecutor per node, each in its own thread (as threads mode spins them)."""
+
+    def __init__(self, context: Any) -> None:
+        self.context = context
+        self._stop = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self.executors: list[Any] = []
+
+    def add(self, node: Any, spin: bool = True) -> Any:
+        from rclpy.experimental import EventsExecutor
+
+        ex = EventsExecutor(context=self.context)
+        ex.add_node(node)
+        self.executors.append(ex)
+        if spin:
+            self.spin(ex)
+        return ex
+
+    def spin(self, ex: Any) -> threading.Thread:
+        def run() -> None:
+            while not self._stop.is_set() and self.context.ok():
+                ex.spin_once(timeout_sec=0.05)
+
+        t = threading.Thread(target=run, daemon=True, name=f"spin-{len(self._threads)}")
+        self._threads.append(t)
+        t.start()
+        return t
+
+    def close(self) -> None:
+        self._stop.set()
+        for t in self._threads:
+            t.join(timeout=2.0)
+        for ex in self.executors:
+            ex.shutdown(timeout_sec=0.5)

@@ -20,46 +20,9 @@ import pytest
 import sugarcoat.io.intra_process as intra_process
 from sugarcoat.io import GenericCallback, Publisher, Topic
 from sugarcoat.io.qos import QoSConfig
-from tests.io._helpers import wait_for
+from tests.io._helpers import Spinner, wait_for
 
 pytestmark = [pytest.mark.ros]
-
-
-class Spinner:
-    """One EventsExecutor per node, each in its own thread (as threads mode spins them)."""
-
-    def __init__(self, context: Any) -> None:
-        self.context = context
-        self._stop = threading.Event()
-        self._threads: list[threading.Thread] = []
-        self.executors: list[Any] = []
-
-    def add(self, node: Any, spin: bool = True) -> Any:
-        from rclpy.experimental import EventsExecutor
-
-        ex = EventsExecutor(context=self.context)
-        ex.add_node(node)
-        self.executors.append(ex)
-        if spin:
-            self.spin(ex)
-        return ex
-
-    def spin(self, ex: Any) -> threading.Thread:
-        def run() -> None:
-            while not self._stop.is_set() and self.context.ok():
-                ex.spin_once(timeout_sec=0.05)
-
-        t = threading.Thread(target=run, daemon=True, name=f"spin-{len(self._threads)}")
-        self._threads.append(t)
-        t.start()
-        return t
-
-    def close(self) -> None:
-        self._stop.set()
-        for t in self._threads:
-            t.join(timeout=2.0)
-        for ex in self.executors:
-            ex.shutdown(timeout_sec=0.5)
 
 
 @pytest.fixture

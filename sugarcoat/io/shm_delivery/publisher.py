@@ -5,10 +5,13 @@ from __future__ import annotations
 import contextlib
 import copy
 import errno
+import fcntl
 import json
 import mmap
 import os
 import socket
+import struct
+import termios
 import threading
 import time
 from array import array
@@ -36,7 +39,25 @@ from sugarcoat.io.shm_delivery.layout import (
     topic_directory,
 )
 
-__all__ = ["ShmPublisher"]
+__all__ = ["BACKPRESSURE_S", "ShmPublisher"]
+
+#: the longest a publish waits for a subscriber that is behind by all but one slot
+BACKPRESSURE_S = 0.1
+
+
+def _truesize(size: int) -> int:
+    """What one unread datagram of ``size`` bytes weighs in the sender's queue (measured
+    once on a socket pair: the kernel counts buffers, not bytes)."""
+    a, b = socket.socketpair(socket.AF_UNIX, socket.SOCK_DGRAM)
+    try:
+        a.send(b"\0" * size)
+        return max(1, struct.unpack("i", fcntl.ioctl(a.fileno(), termios.TIOCOUTQ,
+                                                     b"\0\0\0\0"))[0])
+    except OSError:
+        return 0
+    finally:
+        a.close()
+        b.close()
 
 
 class ShmPublisher:
@@ -75,7 +96,9 @@ class ShmPublisher:
         self._head_bytes = b""
         self._switched = True
         self._id = next_id()
-        self._sock: socket.socket | None = None
+        self._socks: dict[str, socket.socket] = {}  # a connected socket per subscriber
+        self._lagging: set[str] = set()  # behind after a full wait: not waited for again
+        self._truesize = 0  # what one unread notice weighs in a socket's send queue
         self._key: tuple[int, int] | None = None
         self._at = 0.0
         self._targets: tuple[str, ...] = ()
@@ -196,6 +219,64 @@ class ShmPublisher:
         self._head_key = copy.deepcopy(key)
         return self._head_bytes
 
+    def _socket(self, path: str) -> socket.socket | None:
+        sock = self._socks.get(path)
+        if sock is None:
+            sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+            sock.setblocking(False)
+            try:
+                sock.connect(path)
+            except OSError:
+                sock.close()
+                self._gone(path)
+                return None
+            self._socks[path] = sock
+        return sock
+
+    def _gone(self, path: str) -> None:
+        """A subscriber gone without goodbye: its files and our socket to it."""
+        for p in (path, path[:-5] + ".who"):
+            with contextlib.suppress(OSError):
+                os.unlink(p)
+        sock = self._socks.pop(path, None)
+        if sock is not None:
+            sock.close()
+        self._lagging.discard(path)
+        self._key = None
+
+    def _unread(self, sock: socket.socket) -> int:
+        """Notices sent on ``sock`` its subscriber has not taken yet."""
+        try:
+            queued = struct.unpack("i", fcntl.ioctl(sock.fileno(), termios.TIOCOUTQ,
+                                                    b"\0\0\0\0"))[0]
+        except OSError:
+            return 0
+        return queued // self._truesize if self._truesize else 0
+
+    def _wait_room(self, targets: tuple[str, ...]) -> None:
+        """Before a slot is written again: wait (up to :data:`BACKPRESSURE_S`) until each
+        subscriber took all but the notices of the other slots, so a burst is not lost
+        to a subscriber that is only a little behind. One still behind after a full wait
+        is not waited for again until it caught up (a stopped process does not hold the
+        publisher back)."""
+        deadline = 0.0
+        for path in targets:
+            sock = self._socks.get(path)
+            if sock is None:
+                continue
+            lagging = path in self._lagging
+            while self._unread(sock) >= (SLOTS // 2 if lagging else SLOTS - 1):
+                if lagging:
+                    break
+                now = time.monotonic()
+                deadline = deadline or now + BACKPRESSURE_S
+                if now >= deadline:
+                    self._lagging.add(path)
+                    break
+                time.sleep(0.0002)
+            else:
+                self._lagging.discard(path)
+
     def _send(self, msg: Any, targets: tuple[str, ...]) -> bool:
         head = self._head(msg)
         arrays = [memoryview(getattr(msg, slot)).cast("B") for slot, _ in self.fields]
@@ -203,6 +284,8 @@ class ShmPublisher:
         if total > MAX_MESSAGE:
             return False
         name, mm, cap = self._segment(total)
+        socks = [(path, self._socket(path)) for path in targets]
+        self._wait_room(targets)
         slot = self._n % SLOTS
         seq = 2 * self._n + 2
         self._n += 1
@@ -224,19 +307,18 @@ class ShmPublisher:
         notice = NOTICE.pack(MAGIC, VERSION, len(arrays), flags, slot, seq, len(head),
                               total, sec, nsec, name.encode()) + lengths
         self._switched = False
-        if self._sock is None:
-            self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
-            self._sock.setblocking(False)
-        for path in targets:
+        if not self._truesize:
+            self._truesize = _truesize(len(notice))
+        for path, sock in socks:
+            if sock is None:
+                continue
             try:
-                self._sock.sendto(notice, path)
+                sock.send(notice)
             except (BlockingIOError, InterruptedError):
                 self.refused += 1  # the subscriber's buffer is full: it lost this one
             except OSError as exc:
-                if exc.errno in (errno.ECONNREFUSED, errno.ENOENT):
-                    with contextlib.suppress(OSError):  # a subscriber gone without goodbye
-                        os.unlink(path)
-                    self._key = None
+                if exc.errno in (errno.ECONNREFUSED, errno.ENOENT, errno.ENOTCONN):
+                    self._gone(path)
                 else:
                     self.refused += 1
         return True
@@ -260,6 +342,6 @@ class ShmPublisher:
         """Remove the segment and close the socket."""
         with self._lock:
             self._drop_segment()
-            if self._sock is not None:
-                self._sock.close()
-                self._sock = None
+            for sock in self._socks.values():
+                sock.close()
+            self._socks.clear()
