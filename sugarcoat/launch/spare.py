@@ -166,10 +166,10 @@ def _placeholder() -> Any:
 def _end(node: Any) -> None:
     """A spare that was not used: its participant says goodbye."""
     _ignore_stops()  # ending already
-    import rclpy
-    from rclpy.utilities import get_default_context
+    with contextlib.suppress(Exception):  # also an import the stop cut short (warm())
+        import rclpy
+        from rclpy.utilities import get_default_context
 
-    with contextlib.suppress(Exception):
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -176,3 +176,17 @@ def test_spare_off_and_policy_never_keep_none():
             assert la.backend.supervisor.spares is None
         finally:
             la.stop()
+
+
+def test_a_spare_stopped_while_it_imports_ends_without_a_traceback():
+    """A SIGTERM inside warm() can leave rclpy (or yaml under it) half imported; the
+    goodbye then finds no usable rclpy and must end quietly (seen under load: an
+    AttributeError traceback from yaml's partially initialised module)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['rclpy'] = None  # importing it now fails\n"
+            "from sugarcoat.launch.spare import _end\n_end(None)\nprint('ended')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,  # noqa: S603
+                         timeout=60, check=False)
+    assert (out.returncode, out.stdout.strip(), out.stderr) == (0, "ended", "")

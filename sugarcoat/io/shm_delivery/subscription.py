@@ -94,6 +94,7 @@ class ShmSubscription(LocalSubscription):
                     os.unlink(path)
         if self.sock is not None:
             self.sock.close()
+            self.sock = None
         for mm, mv in self._maps.values():
             mv.release()
             with contextlib.suppress(BufferError):
