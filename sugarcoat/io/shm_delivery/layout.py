@@ -50,6 +50,8 @@ SEQ = struct.Struct("<Q")
 SLOT_HEADER = 16  # the slot's sequence number, then padding
 SEGMENT = re.compile(r"^p-(\d{1,10})-(\d{1,10})-(\d{1,10})\.shm$")
 SOCKET = re.compile(r"^s-(\d{1,10})-(\d{1,10})\.sock$")
+#: any file of one process in a topic's directory (its pid first)
+OWNED = re.compile(r"^[ps]-(\d{1,10})-\d{1,10}(-\d{1,10})?\.(shm|sock|who)$")
 TYPECODES = {"sequence<uint8>": "B", "sequence<int8>": "b"}
 def directory() -> str | None:
     """The directory given in :data:`ENV`, when it is usable: an absolute path of a

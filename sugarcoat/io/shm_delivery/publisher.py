@@ -24,12 +24,11 @@ from sugarcoat.io.shm_delivery.layout import (
     MAGIC,
     MAX_MESSAGE,
     NOTICE,
+    OWNED,
     RECHECK_S,
-    SEGMENT,
     SEQ,
     SLOT_HEADER,
     SLOTS,
-    SOCKET,
     STAMP,
     SWITCHED,
     VERSION,
@@ -122,7 +121,7 @@ class ShmPublisher:
         except OSError:
             return out
         for name in names:
-            m = SOCKET.match(name) or SEGMENT.match(name)
+            m = OWNED.match(name)
             if m is None:
                 continue
             if not alive(int(m.group(1))):
