@@ -396,12 +396,11 @@ def _adopt_transport(model: Any) -> None:
     """This process is the launcher's own: give it the transport of its children (see
     :func:`sugarcoat.launch.transport.adopt`: the children and the control clients find it
     within :data:`~sugarcoat.launch.transport.ANNOUNCE` s instead of Fast DDS's 3 s)."""
-    from sugarcoat.launch.transport import LARGE_TYPES, adopt
+    from sugarcoat.launch.transport import adopt, is_large_topic
 
     topics = [*model.topics.values(),
               *(t for c in model.components.values() for t in (*c.inputs, *c.outputs))]
-    adopt(model.launch.transport,
-          large=any(getattr(t, "msg_type", None) in LARGE_TYPES for t in topics))
+    adopt(model.launch.transport, large=any(map(is_large_topic, topics)))
 
 
 def _only_names(only: str | None, model: Any) -> list[str] | None:

@@ -36,6 +36,7 @@ from typing import Any
 
 __all__ = [
     "TransportProfile", "applies", "profile_xml", "TRANSPORT_MODES", "LARGE_TYPES",
+    "is_large_topic",
     "LARGE_SEGMENT", "has_large_topics", "PARTICIPANT_IDS", "QUARANTINE", "ANNOUNCE",
     "adopt", "original_environment", "OWN_PROFILE_ENV", "OWN_RANGE_ENV",
 ]
@@ -327,11 +328,16 @@ def adopt(mode: str = "auto", large: bool = False,
     return rng
 
 
+def is_large_topic(topic: Any) -> bool:
+    """True when a topic (a description's mapping or a system file's topic) has a type of
+    :data:`LARGE_TYPES`."""
+    kind = topic.get("msg_type") if isinstance(topic, Mapping) else getattr(topic, "msg_type",
+                                                                            None)
+    return kind in LARGE_TYPES
+
+
 def has_large_topics(specs: Iterable[Any]) -> bool:
     """True when a component description has an input or output of :data:`LARGE_TYPES`."""
-    for spec in specs:
-        for topic in [*(getattr(spec, "inputs", None) or []),
-                      *(getattr(spec, "outputs", None) or [])]:
-            if isinstance(topic, Mapping) and topic.get("msg_type") in LARGE_TYPES:
-                return True
-    return False
+    return any(is_large_topic(topic) for spec in specs
+               for topic in [*(getattr(spec, "inputs", None) or []),
+                             *(getattr(spec, "outputs", None) or [])])

@@ -190,3 +190,15 @@ def test_adopt_in_the_subnet_range_keeps_the_range():
     assert "ROS_AUTOMATIC_DISCOVERY_RANGE" not in env
     assert str(LARGE_SEGMENT) in Path(env[PROFILE_ENV]).read_text()
     assert transport.original_environment(env) == {}
+
+
+def test_is_large_topic_reads_descriptions_and_system_file_topics():
+    from types import SimpleNamespace
+
+    from sugarcoat.launch.transport import is_large_topic
+
+    assert is_large_topic({"name": "/cam", "msg_type": "Image"})
+    assert is_large_topic(SimpleNamespace(name="/cloud", msg_type="PointCloud2"))
+    assert not is_large_topic({"name": "/level", "msg_type": "Float32"})
+    assert not is_large_topic(SimpleNamespace(name="/x"))  # no type: not large
+    assert not is_large_topic("Image")  # neither a mapping nor a topic
