@@ -26,6 +26,20 @@ def _float(value: float) -> Callable[[Any], bool]:
     return lambda m: abs(m.data - value) < 1e-3
 
 
+def _through_shared_memory(topic: str) -> bool:
+    """A running launcher of this user has a shared-memory segment for ``topic`` (Image):
+    its publisher sends through shared memory (sugarcoat.io.shm_delivery)."""
+    import glob
+    import os
+
+    from sensor_msgs.msg import Image
+
+    from sugarcoat.io.shm_delivery import topic_directory
+
+    sub = os.path.basename(topic_directory("/", topic, Image))
+    return bool(glob.glob(f"/dev/shm/sugarcoat-{os.getuid()}-*/{sub}/p-*.shm"))
+
+
 # example file -> (mode override or None, [(topic, type, predicate, what)], events in trace)
 CASES: dict[str, tuple[str | None, list[tuple[str, str, Callable[[Any], bool], str]],
                        list[str]]] = {
@@ -43,6 +57,15 @@ CASES: dict[str, tuple[str | None, list[tuple[str, str, Callable[[Any], bool], s
         ("/cmd_vel", "geometry_msgs/msg/Twist", lambda m: m.linear.x == 0.0,
          "low_battery halted the driver"),
     ], ["low_battery"]),
+    "camera_brightness.yaml": (None, [
+        ("/rosout", "rcl_interfaces/msg/Log", lambda m: "gain raised to 4" in m.msg,
+         "too_dark raised the camera's gain and logged it"),
+        ("/camera/brightness", "std_msgs/msg/Float32",
+         lambda m: m.data > 35.0 and _through_shared_memory("/camera/image"),
+         "the images are bright again, and they go through shared memory"),
+        ("/rosout", "rcl_interfaces/msg/Log", lambda m: "bright again" in m.msg,
+         "bright_again logged"),
+    ], ["too_dark", "bright_again"]),
     "odometry_geofence.yaml": (None, [
         ("/geofence_alerts", "std_msgs/msg/String", lambda m: m.data == "left the geofence",
          "left_geofence published the alert"),

@@ -17,7 +17,8 @@ ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples" / "systems").glob("*.*"))
 SCHEMA = json.loads((ROOT / "schemas" / "system.schema.json").read_text())
 REQUIRED = {"battery_patrol.yaml", "battery_patrol.toml", "odometry_geofence.yaml",
-            "odometry_geofence.toml", "threshold_alerts.yaml", "self_healing.yaml"}
+            "odometry_geofence.toml", "threshold_alerts.yaml", "self_healing.yaml",
+            "camera_brightness.yaml"}
 
 
 def test_the_required_examples_exist() -> None:
