@@ -10,6 +10,7 @@ from typing import Any
 import pytest
 
 from sugarcoat.demo.battery import BatteryConfig, BatterySimulator
+from sugarcoat.demo.camera import BrightnessConfig, BrightnessMeter, CameraConfig, CameraSimulator
 from sugarcoat.demo.driver import DriverConfig, MotionController
 from sugarcoat.demo.flaky import FlakyComponent, FlakyConfig
 from sugarcoat.demo.odometry import OdometryConfig, OdometrySimulator
@@ -42,7 +43,9 @@ def test_entry_points_and_config_classes() -> None:
                 "demo.driver": (MotionController, DriverConfig),
                 "demo.odometry": (OdometrySimulator, OdometryConfig),
                 "demo.watcher": (ThresholdWatcher, WatcherConfig),
-                "demo.flaky": (FlakyComponent, FlakyConfig)}
+                "demo.flaky": (FlakyComponent, FlakyConfig),
+                "demo.camera": (CameraSimulator, CameraConfig),
+                "demo.brightness": (BrightnessMeter, BrightnessConfig)}
     for name, (cls, cfg) in expected.items():
         assert eps[name].load() is cls
         assert cls.config_class() is cfg
@@ -50,6 +53,7 @@ def test_entry_points_and_config_classes() -> None:
     assert {"halt", "resume", "set_speed"} <= set(MotionController.get_actions())
     assert "reset_pose" in OdometrySimulator.get_actions()
     assert "set_threshold" in ThresholdWatcher.get_actions()
+    assert "set_gain" in CameraSimulator.get_actions()
     fl = FlakyComponent.get_actions()
     assert fl["fix"].kind == "fallback" and fl["fail_now"].kind == "action"
     c = BatteryConfig()
@@ -223,3 +227,29 @@ def test_battery_output_replaced_live(ros_context) -> None:
         assert bat.health_status.is_healthy
         assert bat.replace_topic("output", "/d_new", "/d_newer", keep_alive=False)
         assert bat.lifecycle_state == "active" and bat.outputs[0].name == "/d_newer"
+
+
+@pytest.mark.ros
+def test_camera_darkens_and_the_meter_follows_its_gain(ros_context) -> None:
+    import rclpy
+    from std_msgs.msg import Float32
+
+    cam = CameraSimulator("d_camera", outputs=[Topic(name="/d_image", msg_type="Image")],
+                          config={"loop_rate": 30.0, "width": 64, "height": 48,
+                                  "initial_light": 40.0, "dusk_per_second": 40.0,
+                                  "min_light": 10.0}, context=ros_context)
+    meter = BrightnessMeter("d_meter", inputs=[Topic(name="/d_image", msg_type="Image")],
+                            outputs=[Topic(name="/d_brightness", msg_type="Float32")],
+                            context=ros_context)
+    obs = rclpy.create_node("d_obs_cam", context=ros_context)
+    inbox = Inbox(obs, Float32, "/d_brightness")
+    with Spinner(ros_context, cam, meter, obs):
+        assert meter.start() and cam.start()
+        # light 40 % → its floor of 10 % within 0.75 s: the brightness is light × gain
+        assert wait_for(lambda: inbox.last() is not None and abs(inbox.last().data - 10.0) < 1.0,
+                        5), inbox.last()
+        levels = [m.data for m in inbox.msgs]
+        assert levels == sorted(levels, reverse=True) and levels[0] <= 40.5  # darkening
+        assert cam.set_gain(4.0) and not cam.set_gain(100.0) and not cam.set_gain(True)
+        assert wait_for(lambda: abs(inbox.last().data - 40.0) < 1.0, 3), inbox.last()
+        assert cam.config.gain == 4.0 and meter.images >= len(levels)
