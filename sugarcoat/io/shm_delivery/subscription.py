@@ -26,6 +26,7 @@ from sugarcoat.io.shm_delivery.layout import (
     SUN_PATH,
     SWITCHED,
     VERSION,
+    alive,
     large_fields,
     next_id,
     topic_directory,
@@ -122,10 +123,12 @@ class ShmSubscription(LocalSubscription):
         finally:
             os.close(fd)
         prefix = name.rsplit("-", 1)[0] + "-"
-        for old in [n for n in self._maps if n.startswith(prefix)]:  # an older generation
+        for old in [n for n in self._maps  # an older generation, a dead publisher's
+                    if n.startswith(prefix) or not alive(int(n.split("-")[1]))]:
             omm, omv = self._maps.pop(old)
             omv.release()
-            omm.close()
+            with contextlib.suppress(BufferError):
+                omm.close()
         while len(self._maps) >= MAPPED:
             _, (omm, omv) = self._maps.popitem(last=False)
             omv.release()
