@@ -119,6 +119,11 @@ def bring_up(
                 # over its retry schedule plus one more timeout (bounded by limits.py)
                 extra = min(MAX_WAIT_S, retries.budget(name) + timeout)
                 deadline = max(deadline, time.monotonic() + extra)
+            elif driver.state(name) in _TRANSITION_STATES:
+                # its request ran out of time (it was given what was left of the
+                # deadline) while the component is still inside the callback: a timeout,
+                # not a refusal, even when the request's own timer fired first
+                raise _timeout_error(graph, driver, phase, targets, timeout, retrying)
             else:
                 raise _failed(name, label, driver, retries)
         for name, label in list(retrying.items()):

@@ -43,8 +43,17 @@ def test_offline_and_live_agree_on_the_examples(path: Path) -> None:
     assert offline.ok and live.ok, render_text([offline, live])
 
 
-def test_live_sees_a_failure_too_and_reports_it_the_same_way() -> None:
-    path = ROOT / "tests" / "scenario" / "data" / "failing.yaml"
+def test_live_sees_a_failure_too_and_reports_it_the_same_way(tmp_path: Path) -> None:
+    # failing.yaml wants low_battery exactly twice. Live, the real battery keeps draining:
+    # when bring-up is slow (a loaded machine) its own level crosses 20 % inside the 3 s
+    # and low_battery fires a second time, so that one check would pass live only. Three
+    # times can happen in neither mode (the drain is monotonic: two crossings at most).
+    text = (ROOT / "tests" / "scenario" / "data" / "failing.yaml").read_text()
+    assert "{event: low_battery, times: 2}" in text
+    path = tmp_path / "failing.yaml"
+    path.write_text(text.replace("{event: low_battery, times: 2}",
+                                 "{event: low_battery, times: 3}").replace(
+        "../../../examples/systems/", f"{ROOT}/examples/systems/"))
     offline = run_loaded(load_scenario(path))
     live = run_loaded(load_scenario(path), live=True)
     assert [c.ok for c in live.checks] == [c.ok for c in offline.checks]
