@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -14,7 +13,7 @@ from sugarcoat.core.component import BaseComponent
 from sugarcoat.core.ports import AllowedTopics
 from sugarcoat.utils import component_action
 
-from ._common import require_topic
+from ._common import StepClock, require_topic
 
 __all__ = ["BatteryConfig", "BatterySimulator"]
 
@@ -49,15 +48,13 @@ class BatterySimulator(BaseComponent):
         require_topic(component_name, outputs, "output", "Float32 battery level")
         super().__init__(component_name, inputs=inputs, outputs=outputs, config=config, **kwargs)
         self.level = self.config.initial_level
-        self._last: float | None = None
+        self._steps = StepClock()
 
     def custom_on_activate(self) -> None:
-        self._last = time.monotonic()
+        self._steps.restart()
 
     def _execution_step(self) -> None:
-        now = time.monotonic()
-        dt = 0.0 if self._last is None else now - self._last
-        self._last = now
+        dt = self._steps.elapsed()
         self.level = max(self.config.min_level, self.level - self.config.drain_per_second * dt)
         self.publishers_dict[self.outputs[0].name].publish(Float32(data=float(self.level)))
 

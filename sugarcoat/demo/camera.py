@@ -11,7 +11,6 @@ to the other through shared memory (``launch.shm_delivery``).
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -23,7 +22,7 @@ from sugarcoat.core.component import BaseComponent
 from sugarcoat.core.ports import AllowedTopics
 from sugarcoat.utils import component_action
 
-from ._common import require_topic
+from ._common import StepClock, require_topic
 
 __all__ = ["BrightnessConfig", "BrightnessMeter", "CameraConfig", "CameraSimulator"]
 
@@ -66,22 +65,20 @@ class CameraSimulator(BaseComponent):
         import numpy as np
 
         self.light = self.config.initial_light
-        self._last: float | None = None
+        self._steps = StepClock()
         w, h = self.config.width, self.config.height
         # a fixed gradient of mean 0.5, scaled by light and gain at each frame
         ramp = np.linspace(0.0, 1.0, w, dtype=np.float32)[None, :, None]
         self._pattern = np.broadcast_to(ramp, (h, w, 3)).copy()
 
     def custom_on_activate(self) -> None:
-        self._last = time.monotonic()
+        self._steps.restart()
 
     def _execution_step(self) -> None:
         import numpy as np
         from sensor_msgs.msg import Image
 
-        now = time.monotonic()
-        dt = 0.0 if self._last is None else now - self._last
-        self._last = now
+        dt = self._steps.elapsed()
         self.light = max(self.config.min_light, self.light - self.config.dusk_per_second * dt)
         scale = 2.55 * self.light * self.config.gain  # mean pixel = light × gain (% of 255)
         frame = np.clip(self._pattern * (2.0 * scale), 0.0, 255.0).astype(np.uint8)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -14,7 +13,7 @@ from sugarcoat.config import BaseComponentConfig, validators
 from sugarcoat.core.component import BaseComponent
 from sugarcoat.utils import component_action
 
-from ._common import require_topic
+from ._common import StepClock, require_topic
 
 __all__ = ["OdometryConfig", "OdometrySimulator"]
 
@@ -44,15 +43,13 @@ class OdometrySimulator(BaseComponent):
         require_topic(component_name, outputs, "output", "Odometry")
         super().__init__(component_name, inputs=inputs, outputs=outputs, config=config, **kwargs)
         self.x, self.y, self.yaw = self.config.start_x, self.config.start_y, 0.0
-        self._last: float | None = None
+        self._steps = StepClock()
 
     def custom_on_activate(self) -> None:
-        self._last = time.monotonic()
+        self._steps.restart()
 
     def _execution_step(self) -> None:
-        now = time.monotonic()
-        dt = 0.0 if self._last is None else now - self._last
-        self._last = now
+        dt = self._steps.elapsed()
         cmd = self.callbacks[self.inputs[0].name].msg
         v = float(cmd.linear.x) if cmd is not None else 0.0
         w = float(cmd.angular.z) if cmd is not None else 0.0
