@@ -111,6 +111,15 @@ def _plain(qos: Any) -> bool:
     )
 
 
+def _publisher_eligible(qos: Any) -> bool:
+    """A publisher profile whose semantics a delivery outside DDS keeps: plain, volatile
+    (a late joiner needs no history), no lifespan."""
+    from rclpy.qos import DurabilityPolicy
+
+    return (_plain(qos) and qos.durability == DurabilityPolicy.VOLATILE
+            and qos.lifespan.nanoseconds == 0)
+
+
 def _compatible(pub_qos: Any, sub_qos: Any) -> bool:
     """DDS's request/offer rules for two plain profiles (a volatile publisher)."""
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
@@ -327,11 +336,8 @@ class LocalPublisher:
         self.publisher = publisher
         self.key = (publisher.topic_name, publisher.msg_type)
         qos = publisher.qos_profile
-        from rclpy.qos import DurabilityPolicy
-
         #: False: always DDS (transient_local, lifespan, deadline, liveliness lease...)
-        self.eligible = (_plain(qos) and qos.durability == DurabilityPolicy.VOLATILE
-                         and qos.lifespan.nanoseconds == 0)
+        self.eligible = _publisher_eligible(qos)
         self._qos = qos
         self._version = -1
         self._local: tuple[LocalSubscription, ...] = ()

@@ -42,7 +42,6 @@ rclpy is imported only inside functions (this module is importable without ROS).
 
 from __future__ import annotations
 
-import contextlib
 import os
 import threading
 from typing import Any
@@ -54,6 +53,7 @@ from sugarcoat.io.shm_delivery.layout import (
     large_fields,
     make_directory,
     remove_directory,
+    remove_registration,
     topic_directory,
 )
 from sugarcoat.io.shm_delivery.publisher import ShmPublisher
@@ -123,10 +123,7 @@ def unsubscribe(subscription: Any) -> None:
         local = _subs.pop(id(subscription), None)
     if local is None:
         return
-    for path in (local.path, local.path[:-5] + ".who"):
-        if path:
-            with contextlib.suppress(OSError):
-                os.unlink(path)
+    remove_registration(local.path)
     if _receiver is not None:
         _receiver.remove(local)
 

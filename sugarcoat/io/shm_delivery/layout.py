@@ -19,6 +19,7 @@ from typing import Any
 
 __all__ = ["ENV", "MAX_MESSAGE", "PREPARE_AFTER_S", "RECHECK_S", "SLOTS", "alive",
            "directory", "large_fields", "make_directory", "next_id", "remove_directory",
+           "remove_registration", "who_path",
            "topic_directory"]
 
 #: the variable naming the directory of the Launcher's children (absent: delivery off)
@@ -138,3 +139,17 @@ def next_id() -> int:
     with _counter_lock:
         _counter += 1
         return _counter
+
+
+def who_path(sock_path: str) -> str:
+    """The ``.who`` file beside a subscription's ``.sock`` (its node's name)."""
+    return sock_path.removesuffix(".sock") + ".who"
+
+
+def remove_registration(sock_path: str) -> None:
+    """Remove a subscription's files, the socket first (no publisher counts it any more);
+    no error for files already gone, nothing for an empty path."""
+    if sock_path:
+        for path in (sock_path, who_path(sock_path)):
+            with contextlib.suppress(OSError):
+                os.unlink(path)

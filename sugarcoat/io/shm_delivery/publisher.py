@@ -18,7 +18,7 @@ from array import array
 from collections import Counter
 from typing import Any
 
-from sugarcoat.io.intra_process import _plain
+from sugarcoat.io.intra_process import _publisher_eligible
 from sugarcoat.io.shm_delivery.layout import (
     ARRAY_LEN,
     MAGIC,
@@ -35,7 +35,9 @@ from sugarcoat.io.shm_delivery.layout import (
     alive,
     large_fields,
     next_id,
+    remove_registration,
     topic_directory,
+    who_path,
 )
 
 __all__ = ["BACKPRESSURE_S", "ShmPublisher"]
@@ -70,27 +72,22 @@ class ShmPublisher:
     """
 
     def __init__(self, node: Any, publisher: Any, root: str) -> None:
-        from rclpy.qos import DurabilityPolicy
-
         self.node = node
         self.publisher = publisher
         self.topic = publisher.topic_name
         self.msg_type = publisher.msg_type
         self.fields = large_fields(self.msg_type)
-        qos = publisher.qos_profile
-        self._qos = qos
         #: False: always DDS (a type without byte arrays, transient_local, lifespan...)
-        self.eligible = bool(self.fields) and (
-            _plain(qos) and qos.durability == DurabilityPolicy.VOLATILE
-            and qos.lifespan.nanoseconds == 0)
+        self.eligible = bool(self.fields) and _publisher_eligible(publisher.qos_profile)
         self.dir = topic_directory(root, self.topic, self.msg_type)
-        skip = {slot for slot, _ in self.fields} | {"_check_fields", "_header"}
         #: the header is kept apart: its stamp travels in the notice, so the head of a
         #: stream of messages that differ in stamp and arrays only is serialized once
         self._header = self.msg_type.get_fields_and_field_types().get("header") \
             == "std_msgs/Header" if self.fields else False
-        self._rest = tuple(s for s in getattr(self.msg_type, "__slots__", ())
-                           if s not in skip and (s != "_header" or not self._header))
+        skip = {slot for slot, _ in self.fields} | {"_check_fields"}
+        if self._header:
+            skip.add("_header")  # its frame id is in the key, its stamp in the notice
+        self._rest = tuple(s for s in getattr(self.msg_type, "__slots__", ()) if s not in skip)
         self._head_key: Any = None
         self._head_bytes = b""
         self._switched = True
@@ -132,7 +129,7 @@ class ShmPublisher:
                 continue
             path = os.path.join(self.dir, name)
             try:
-                with open(path[:-5] + ".who", encoding="utf-8") as fh:
+                with open(who_path(path), encoding="utf-8") as fh:
                     who = json.loads(fh.read(4096))
                 out.append((path, (str(who["namespace"]), str(who["name"]))))
             except (OSError, ValueError, KeyError, TypeError):
@@ -234,9 +231,7 @@ class ShmPublisher:
 
     def _gone(self, path: str) -> None:
         """A subscriber gone without goodbye: its files and our socket to it."""
-        for p in (path, path[:-5] + ".who"):
-            with contextlib.suppress(OSError):
-                os.unlink(p)
+        remove_registration(path)
         sock = self._socks.pop(path, None)
         if sock is not None:
             sock.close()

@@ -29,7 +29,9 @@ from sugarcoat.io.shm_delivery.layout import (
     alive,
     large_fields,
     next_id,
+    remove_registration,
     topic_directory,
+    who_path,
 )
 
 __all__ = ["ShmSubscription"]
@@ -74,7 +76,7 @@ class ShmSubscription(LocalSubscription):
             return False
         try:
             os.makedirs(self.dir, mode=0o700, exist_ok=True)
-            with open(stem + ".who", "w", encoding="utf-8") as fh:
+            with open(who_path(stem + ".sock"), "w", encoding="utf-8") as fh:
                 json.dump({"namespace": self.node.get_namespace(),
                            "name": self.node.get_name()}, fh)
             sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
@@ -82,17 +84,14 @@ class ShmSubscription(LocalSubscription):
             sock.bind(stem + ".sock")
         except OSError:
             with contextlib.suppress(OSError):
-                os.unlink(stem + ".who")
+                os.unlink(who_path(stem + ".sock"))
             return False
         self.sock, self.path = sock, stem + ".sock"
         return True
 
     def close(self) -> None:
         """Unregister: the socket file first (no publisher counts it any more)."""
-        for path in (self.path, self.path[:-5] + ".who"):
-            if path:
-                with contextlib.suppress(OSError):
-                    os.unlink(path)
+        remove_registration(self.path)
         if self.sock is not None:
             self.sock.close()
             self.sock = None
