@@ -247,29 +247,27 @@ class ShmPublisher:
             return 0
         return queued // self._truesize if self._truesize else 0
 
-    def _wait_room(self, targets: tuple[str, ...]) -> None:
+    def _wait_room(self, socks: list[tuple[str, socket.socket | None]]) -> None:
         """Before a slot is written again: wait (up to :data:`BACKPRESSURE_S`) until each
         subscriber took all but the notices of the other slots, so a burst is not lost
         to a subscriber that is only a little behind. One still behind after a full wait
         is not waited for again until it caught up (a stopped process does not hold the
         publisher back)."""
         deadline = 0.0
-        for path in targets:
-            sock = self._socks.get(path)
+        for path, sock in socks:
             if sock is None:
                 continue
-            lagging = path in self._lagging
-            while self._unread(sock) >= (SLOTS // 2 if lagging else SLOTS - 1):
-                if lagging:
-                    break
+            if path in self._lagging:
+                if self._unread(sock) < SLOTS // 2:
+                    self._lagging.discard(path)  # caught up: waited for again next time
+                continue
+            while self._unread(sock) >= SLOTS - 1:
                 now = time.monotonic()
                 deadline = deadline or now + BACKPRESSURE_S
                 if now >= deadline:
                     self._lagging.add(path)
                     break
                 time.sleep(0.0002)
-            else:
-                self._lagging.discard(path)
 
     def _send(self, msg: Any, targets: tuple[str, ...]) -> bool:
         head = self._head(msg)
@@ -279,7 +277,7 @@ class ShmPublisher:
             return False
         name, mm, cap = self._segment(total)
         socks = [(path, self._socket(path)) for path in targets]
-        self._wait_room(targets)
+        self._wait_room(socks)
         slot = self._n % SLOTS
         seq = 2 * self._n + 2
         self._n += 1
